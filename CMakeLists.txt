@@ -1,0 +1,66 @@
+# colearn: a plugin-based experiment framework for analytic (convergence-certified) deep
+# learning in robot control. Layout: framework/ (host + SDK), plugins/<kind>/<name>/,
+# experiments/ (YAML), tests/. See docs/architecture.md.
+cmake_minimum_required(VERSION 3.18)
+project(colearn VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(COLEARN_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(COLEARN_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+# Per-sample training is compute bound in the hidden-layer rank-1 updates: vector units
+# matter. A native build is not portable to older CPUs; turn this off to package.
+option(COLEARN_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+if(COLEARN_NATIVE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+include(GNUInstallDirs)
+# Build tree mirrors the install tree, so the CLI finds its plugins the same way in both:
+# <prefix>/bin/colearn and <prefix>/lib/colearn/plugins/*.so.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(COLEARN_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/colearn/plugins)
+set(COLEARN_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/colearn/plugins)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(ColearnPlugin)
+
+add_subdirectory(framework)
+if(COLEARN_BUILD_TESTS)
+  find_package(Catch2 2 REQUIRED)
+  include(CTest)
+  include(Catch)
+  add_subdirectory(tests/support)
+endif()
+add_subdirectory(plugins)
+if(COLEARN_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(COLEARN_BUILD_BENCHMARKS AND EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/CMakeLists.txt)
+  add_subdirectory(benchmarks)
+endif()
+
+# The installed SDK: headers, libcolearn_sdk, the CMake package and colearn_add_plugin().
+include(CMakePackageConfigHelpers)
+install(EXPORT colearnTargets NAMESPACE colearn:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/colearn)
+configure_package_config_file(cmake/colearnConfig.cmake.in ${PROJECT_BINARY_DIR}/colearnConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/colearn)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/colearnConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/colearnConfig.cmake ${PROJECT_BINARY_DIR}/colearnConfigVersion.cmake
+              cmake/ColearnPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/colearn)

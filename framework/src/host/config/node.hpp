@@ -1,0 +1,79 @@
+// Configuration trees that remember where every value came from, so that any error
+// can name FILE:LINE:COL. yaml-cpp's marks carry no file name and are lost on merge;
+// this tree keeps them through composition and command-line overrides.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "colearn/error.hpp"
+
+namespace colearn::host::config {
+
+/// 1-based line and column; file is the path as given, or "<command line>".
+struct SourceLocation {
+  std::string file;
+  int line = 0;
+  int column = 0;
+  /// "exp.yaml:12:7" (or "<command line>: override 'a.b=3'" style for overrides).
+  std::string str() const;
+};
+
+/// An error located in a config source. what() is "FILE:LINE:COL: message".
+class LocatedError : public Error {
+ public:
+  LocatedError(SourceLocation where, const std::string& message);
+  const SourceLocation& where() const { return where_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLocation where_;
+  std::string message_;
+};
+
+class Node {
+ public:
+  enum class Kind { Null, Scalar, Sequence, Map };
+
+  Kind kind = Kind::Null;
+  std::string scalar;  // Scalar: the text as written; Null: empty
+  bool quoted = false; // Scalar written in quotes: always a string, never a number/bool
+  std::vector<Node> items;                          // Sequence
+  std::vector<std::pair<std::string, Node>> entries;  // Map, in file order
+  SourceLocation where;                             // where the value starts
+  std::vector<SourceLocation> key_where;            // Map: where each key starts (parallel to entries)
+
+  bool is_null() const { return kind == Kind::Null; }
+  bool is_scalar() const { return kind == Kind::Scalar; }
+  bool is_sequence() const { return kind == Kind::Sequence; }
+  bool is_map() const { return kind == Kind::Map; }
+
+  /// Map lookup; nullptr if absent (or not a map).
+  const Node* find(const std::string& key) const;
+  Node* find(const std::string& key);
+  /// Dotted path lookup, "learner.params.hidden"; nullptr if any part is absent.
+  const Node* find_path(const std::string& dotted) const;
+
+  /// Typed reads of a scalar; throw LocatedError at `where` saying what was expected
+  /// ("expected an integer, got 'abc'").
+  bool as_bool() const;
+  long long as_int() const;
+  double as_double() const;
+  const std::string& as_string() const;
+};
+
+/// Parses one YAML file. Syntax errors become LocatedError with the file's line:col.
+/// A missing or unreadable file is an Error naming it.
+Node load_yaml_file(const std::string& path);
+/// Parses YAML text (for overrides and tests); `origin` is used as the file name.
+Node load_yaml_string(const std::string& text, const std::string& origin);
+
+/// Deep merge: maps merge key by key, everything else in `over` replaces `base`.
+void merge_into(Node& base, const Node& over);
+
+/// Renders the tree back to YAML (the run folder's config.yaml).
+std::string to_yaml(const Node& node);
+
+}  // namespace colearn::host::config

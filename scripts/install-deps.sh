@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages colearn needs (root, or sudo if available). Safe to
+# rerun: does nothing when every package is already installed.
+set -euo pipefail
+BUILD_PACKAGES=(build-essential cmake pkg-config libeigen3-dev libyaml-cpp-dev libboost-dev
+  libboost-filesystem-dev catch2 libfmt-dev nlohmann-json3-dev zlib1g-dev)
+RUN_PACKAGES=(gnuplot-nox ca-certificates)
+DATA_PACKAGES=(nodejs npm dataset-fashion-mnist)
+want=("${BUILD_PACKAGES[@]}" "${RUN_PACKAGES[@]}")
+[[ "${1:-}" == "--with-data" ]] && want+=("${DATA_PACKAGES[@]}")
+
+missing=()
+for p in "${want[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+# npm may come from elsewhere (e.g. NodeSource); a working npm is enough.
+if command -v npm >/dev/null 2>&1; then
+  kept=(); for p in "${missing[@]}"; do [[ "$p" == nodejs || "$p" == npm ]] || kept+=("$p"); done
+  missing=("${kept[@]+"${kept[@]}"}")
+fi
+((${#missing[@]} == 0)) && exit 0
+
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null 2>&1 || { echo "install-deps: need root (or sudo) to install: ${missing[*]}" >&2; exit 1; }
+  SUDO=sudo
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
