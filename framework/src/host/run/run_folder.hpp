@@ -1,0 +1,38 @@
+// A run folder: where one run writes its files. Every file is written atomically (temp
+// file in the same folder, fsync, rename), so a reader (or a crash, or Ctrl-C) never sees
+// a half-written config.yaml, metrics.csv or summary.json.
+#pragma once
+
+#include <string>
+
+namespace colearn::host::run {
+
+/// Writes `content` to `path` atomically: `<path>.tmp-<pid>-<n>` in the same folder, fsync,
+/// rename over `path`, fsync of the folder. Throws colearn::Error naming the file and the
+/// system's reason on any failure (the temp file is removed).
+void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Creates a new folder `<parent>/<stem>`, or `<stem>-2`, `<stem>-3`, ... if taken: never
+/// reuses an existing folder. Creates `parent` if needed. Returns the created path.
+std::string create_unique_folder(const std::string& parent, const std::string& stem);
+
+/// Local time as "YYYYmmdd-HHMMSS" (run folder names) and ISO 8601 with offset (summary).
+std::string timestamp_for_folder();
+std::string timestamp_iso8601();
+
+class RunFolder {
+ public:
+  RunFolder() = default;
+  explicit RunFolder(std::string path) : path_(std::move(path)) {}
+
+  const std::string& path() const { return path_; }
+  /// `<path>/<name>`; `name` may contain a subfolder ("plots/accuracy.png").
+  std::string file(const std::string& name) const;
+  /// Atomic write of `<path>/<name>`, creating a subfolder of `name` if needed.
+  void write_file_atomic(const std::string& name, const std::string& content) const;
+
+ private:
+  std::string path_;
+};
+
+}  // namespace colearn::host::run
