@@ -1,0 +1,249 @@
+// The plugin loader (registry.hpp): opens libraries with Boost.DLL, performs the
+// handshake in the order plugin.hpp promises, and hands out objects whose deleters keep
+// their library loaded. Why Boost.DLL and which of its pitfalls matter: see
+// third_party_notes/boost-dll.md.
+#include "host/plugin/registry.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <system_error>
+#include <utility>
+
+#include <boost/dll/shared_library.hpp>
+#include <fmt/format.h>
+
+#include "colearn/error.hpp"
+#include "host/paths.hpp"
+
+namespace colearn::host {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using LibraryPtr = std::shared_ptr<boost::dll::shared_library>;
+
+/// Kinds as the handshake stores them (PluginKind's underlying values).
+bool is_known_kind(std::uint32_t kind) {
+  return kind >= static_cast<std::uint32_t>(PluginKind::Activation) &&
+         kind <= static_cast<std::uint32_t>(PluginKind::Plant);
+}
+
+/// The identity of a library file: absolute, symlinks resolved, so "./a.so" and a
+/// symlink to it are recognised as the same library.
+std::string canonical_path(const std::string& path) {
+  std::error_code ec;
+  fs::path resolved = fs::canonical(path, ec);
+  if (ec) resolved = fs::absolute(path, ec).lexically_normal();
+  return resolved.string();
+}
+
+/// Outcome of trying one library: a record, a refusal, or "not a colearn plugin".
+struct Attempt {
+  std::optional<PluginRecord> record;
+  std::string refusal;        // non-empty: refused with this reason
+  bool not_a_plugin = false;  // loadable, but has no colearn_plugin_entry
+};
+
+Attempt refuse(std::string reason) {
+  Attempt a;
+  a.refusal = std::move(reason);
+  return a;
+}
+
+/// Opens `path` and runs the handshake. Never throws for a bad library; the library is
+/// unloaded again unless a record (which holds it) is returned.
+Attempt try_open(const std::string& path) {
+  // Bind every symbol now (RTLD_NOW, still RTLD_LOCAL): a plugin with an unresolved
+  // symbol is refused here with the loader's message, instead of killing the process
+  // with "symbol lookup error" in the middle of a run.
+  LibraryPtr library;
+  try {
+    library = std::make_shared<boost::dll::shared_library>(
+        boost::dll::fs::path(path), boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
+  } catch (const std::exception& e) {
+    return refuse(fmt::format("{} cannot be loaded as a shared library: {}", path, e.what()));
+  }
+
+  if (!library->has(COLEARN_PLUGIN_ENTRY_SYMBOL)) {
+    Attempt a;
+    a.not_a_plugin = true;
+    a.refusal = fmt::format("{} is not a colearn plugin: it does not export the symbol '{}' (build it with "
+                            "colearn_add_plugin() and register the class with COLEARN_PLUGIN)",
+                            path, COLEARN_PLUGIN_ENTRY_SYMBOL);
+    return a;
+  }
+  PluginEntryFn* entry = &library->get<PluginEntryFn>(COLEARN_PLUGIN_ENTRY_SYMBOL);
+  const PluginInfo* info = entry();
+  if (info == nullptr) return refuse(fmt::format("{}: {}() returned a null PluginInfo", path, COLEARN_PLUGIN_ENTRY_SYMBOL));
+
+  // The three frozen fields first: nothing past them may be read until they match.
+  if (info->api_version != COLEARN_API_VERSION)
+    return refuse(fmt::format("{} was built against colearn plugin API {}, this colearn speaks API {}; rebuild it "
+                              "against this SDK",
+                              path, info->api_version, COLEARN_API_VERSION));
+  if (info->info_size != sizeof(PluginInfo) || info->info_align != alignof(PluginInfo))
+    return refuse(fmt::format("{} was built against colearn plugin API {} with a {}-byte PluginInfo aligned to {}, "
+                              "this colearn speaks API {} with a {}-byte PluginInfo aligned to {}; its SDK headers "
+                              "differ from this one, rebuild it against this SDK",
+                              path, info->api_version, info->info_size, info->info_align, COLEARN_API_VERSION,
+                              sizeof(PluginInfo), alignof(PluginInfo)));
+
+  const char* abi_tag = info->abi_tag ? info->abi_tag : "";
+  if (std::strcmp(abi_tag, COLEARN_ABI_TAG) != 0)
+    return refuse(fmt::format("{} was built with compiler/ABI '{}', this colearn with '{}'; C++ objects cannot be "
+                              "shared between them, rebuild it with the same compiler as colearn",
+                              path, abi_tag, COLEARN_ABI_TAG));
+  if (!is_known_kind(info->kind))
+    return refuse(fmt::format("{} declares plugin kind {}, which this colearn does not know (expected 1 activation, "
+                              "2 dataset, 3 learner or 4 plant)",
+                              path, info->kind));
+  if (info->name == nullptr || info->name[0] == '\0')
+    return refuse(fmt::format("{} declares an empty plugin name", path));
+  if (info->create == nullptr || info->destroy == nullptr || info->param_specs == nullptr)
+    return refuse(fmt::format("{} (plugin '{}') has a null create, destroy or param_specs function", path, info->name));
+
+  PluginRecord record;
+  record.kind = static_cast<PluginKind>(info->kind);
+  record.name = info->name;
+  record.version = info->version ? info->version : "";
+  record.summary = info->summary ? info->summary : "";
+  record.path = path;
+  try {
+    record.params = info->param_specs();
+  } catch (const std::exception& e) {
+    // The exception object lives in the library: take the text while it is still loaded.
+    return refuse(fmt::format("{} (plugin '{}'): declaring its parameters failed: {}", path, info->name, e.what()));
+  }
+  record.info = info;
+  record.library = std::move(library);
+  Attempt a;
+  a.record = std::move(record);
+  return a;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) {
+    if (!out.empty()) out += ", ";
+    out += item;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> PluginRegistry::default_search_path() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("COLEARN_PLUGIN_PATH"); env != nullptr) {
+    const std::string value = env;
+    std::size_t start = 0;
+    while (start <= value.size()) {
+      const std::size_t colon = std::min(value.find(':', start), value.size());
+      if (colon > start) dirs.push_back(value.substr(start, colon - start));  // "a::b" skips the empty entry
+      start = colon + 1;
+    }
+  }
+  dirs.push_back((fs::path(executable_dir()) / ".." / "lib" / "colearn" / "plugins").lexically_normal().string());
+  return dirs;
+}
+
+void PluginRegistry::scan(const std::vector<std::string>& directories) {
+  for (const auto& directory : directories) {
+    std::error_code ec;
+    if (!fs::is_directory(directory, ec)) continue;  // like $PATH: a missing entry is not an error
+    std::vector<fs::path> libraries;
+    for (fs::directory_iterator it(directory, ec), end; !ec && it != end; it.increment(ec)) {
+      const fs::path& p = it->path();
+      if (p.extension() == ".so" && fs::is_regular_file(p, ec)) libraries.push_back(p);
+    }
+    // directory_iterator's order is unspecified; which duplicate wins must not be.
+    std::sort(libraries.begin(), libraries.end());
+    for (const auto& p : libraries) {
+      const std::string path = canonical_path(p.string());
+      const bool known = std::any_of(plugins_.begin(), plugins_.end(), [&](const PluginRecord& r) { return r.path == path; }) ||
+                         std::any_of(refused_.begin(), refused_.end(), [&](const RefusedPlugin& r) { return r.path == path; });
+      if (known) continue;
+      Attempt attempt = try_open(path);
+      if (attempt.not_a_plugin) continue;
+      if (!attempt.record) {
+        refused_.push_back({path, attempt.refusal});
+        continue;
+      }
+      if (const PluginRecord* first = find(attempt.record->kind, attempt.record->name)) {
+        refused_.push_back({path, fmt::format("duplicate {} plugin '{}': {} is already loaded from {}",
+                                              to_string(first->kind), first->name, path, first->path)});
+        continue;
+      }
+      plugins_.push_back(std::move(*attempt.record));
+    }
+  }
+}
+
+const PluginRecord& PluginRegistry::load(const std::string& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw Error(fmt::format("plugin library {} does not exist", path));
+  const std::string resolved = canonical_path(path);
+  for (const auto& record : plugins_)
+    if (record.path == resolved) return record;
+  Attempt attempt = try_open(resolved);
+  if (!attempt.record) throw Error(attempt.refusal);
+  if (const PluginRecord* first = find(attempt.record->kind, attempt.record->name))
+    throw Error(fmt::format("duplicate {} plugin '{}': {} is already loaded from {}", to_string(first->kind),
+                            first->name, resolved, first->path));
+  plugins_.push_back(std::move(*attempt.record));
+  return plugins_.back();
+}
+
+const PluginRecord* PluginRegistry::find(PluginKind kind, const std::string& name) const {
+  for (const auto& record : plugins_)
+    if (record.kind == kind && record.name == name) return &record;
+  return nullptr;
+}
+
+const PluginRecord& PluginRegistry::require(PluginKind kind, const std::string& name) const {
+  if (const PluginRecord* record = find(kind, name)) return *record;
+  const std::vector<std::string> available = names(kind);
+  std::string message = fmt::format("no {} plugin '{}'; available: {}", to_string(kind), name,
+                                    available.empty() ? std::string("(none)") : join(available));
+  // A refused library whose file name mentions the plugin is most likely the one meant.
+  std::size_t unrelated_refusals = 0;
+  for (const auto& refused : refused_) {
+    if (fs::path(refused.path).filename().string().find(name) != std::string::npos)
+      message += fmt::format("; refused {}: {}", refused.path, refused.reason);
+    else
+      ++unrelated_refusals;
+  }
+  if (unrelated_refusals > 0)
+    message += fmt::format("; {} other plugin librar{} refused (`colearn plugins` lists why)", unrelated_refusals,
+                           unrelated_refusals == 1 ? "y was" : "ies were");
+  message += "; add plugin folders with $COLEARN_PLUGIN_PATH or the experiment's plugin_path:";
+  throw Error(message);
+}
+
+std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
+  std::vector<std::string> out;
+  for (const auto& record : plugins_)
+    if (record.kind == kind) out.push_back(record.name);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void* PluginRegistry::create_raw(const PluginRecord& record, PluginKind kind, const Params& params,
+                                 const HostContext& context) const {
+  if (record.kind != kind)
+    throw Error(fmt::format("plugin '{}' ({}) is a {} plugin, not a {} plugin", record.name, record.path,
+                            to_string(record.kind), to_string(kind)));
+  if (record.info == nullptr || !record.library)
+    throw Error(fmt::format("plugin '{}' ({}) has no loaded library; records come from PluginRegistry::scan/load",
+                            record.name, record.path));
+  void* object = record.info->create(params, context);
+  if (object == nullptr)
+    throw Error(fmt::format("plugin '{}' ({}) returned no object from create()", record.name, record.path));
+  return object;
+}
+
+}  // namespace colearn::host
