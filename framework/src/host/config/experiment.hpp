@@ -81,6 +81,9 @@ struct Experiment {
 /// applies each override: `a.b.c=value` (value parsed as YAML) or `group=option`.
 /// The result is the composed tree; nothing is validated yet beyond syntax.
 Node compose(const std::string& path, const std::vector<std::string>& overrides);
+/// Same, with override i located as "<command line>:<first_override_index + i>" (the CLI
+/// passes the argv index of the first override; the two-argument form counts from 1).
+Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index);
 
 /// Strict validation of the host's own keys (unknown keys, types, ranges), each error a
 /// LocatedError. Plugin params are kept as Nodes for build_params.
@@ -92,6 +95,11 @@ Experiment parse_experiment(const Node& root, const std::string& file);
 /// `section` is the dotted prefix used in messages ("learner.params").
 Params build_params(const ParamSpecs& specs, const Node& params, const std::string& section,
                     const PluginRegistry& registry, const HostContext& context);
+
+/// A plugin's own ConfigError (a rule across parameters) located at the YAML that set the
+/// parameter (from Params::source), else at `fallback`: "exp.yaml:9:5: learner.params.x: expected ...".
+LocatedError locate_config_error(const ConfigError& error, const Params& params, const std::string& section,
+                                 const SourceLocation& fallback);
 
 /// One point of a sweep: the experiment root with grid values and seed substituted.
 Node with_values(const Node& root, const std::vector<std::pair<std::string, Node>>& values);

@@ -62,7 +62,24 @@ class Node {
   long long as_int() const;
   double as_double() const;
   const std::string& as_string() const;
+  /// Like as_double, but also accepts .inf / -.inf, for settings where "no bound" is meaningful.
+  double as_double_or_infinite() const;
+
+  /// Map: where `key` starts, or nullptr if absent.
+  const SourceLocation* key_location(const std::string& key) const;
+  /// Map: replaces or appends `key` (a non-map becomes an empty map first).
+  void set(const std::string& key, Node value, SourceLocation key_location);
+  /// Map: removes `key`; false if it was not there.
+  bool erase(const std::string& key);
+  /// Gives this node and everything under it one location (command-line values).
+  void relocate(const SourceLocation& location);
+  /// "a map", "a list", "'abc'", "the string \"abc\"", "nothing (null)": for messages.
+  std::string describe() const;
 };
+
+/// Same values (kinds, scalar text, quoting, order); locations are ignored.
+bool operator==(const Node& a, const Node& b);
+inline bool operator!=(const Node& a, const Node& b) { return !(a == b); }
 
 /// Parses one YAML file. Syntax errors become LocatedError with the file's line:col.
 /// A missing or unreadable file is an Error naming it.

@@ -1,0 +1,847 @@
+// Experiment files: Hydra-style composition, command-line overrides, strict validation of
+// the host's keys, and validation of plugin params against their ParamSpecs.
+// The user-facing reference for every key is docs/experiments.md.
+#include "host/config/experiment.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "host/config/suggest.hpp"
+#include "host/paths.hpp"
+#include "host/plugin/registry.hpp"
+
+namespace colearn::host::config {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* const kCommandLine = "<command line>";
+
+// Re-throws a located error with the dotted key in front: "schedule.limit_train: expected ...".
+template <class Read>
+auto at_key(const std::string& path, Read&& read) -> decltype(read()) {
+  try {
+    return read();
+  } catch (const LocatedError& e) {
+    throw LocatedError(e.where(), path.empty() ? e.message() : path + ": " + e.message());
+  }
+}
+
+std::string join_key(const std::string& prefix, const std::string& key) {
+  return prefix.empty() ? key : prefix + "." + key;
+}
+
+std::vector<std::string> split_dotted(const std::string& dotted) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = dotted.find('.', start);
+    parts.push_back(dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// A dotted key every part of which is a non-empty name without spaces or '='.
+bool is_valid_dotted_key(const std::string& dotted) {
+  if (dotted.empty()) return false;
+  for (const auto& part : split_dotted(dotted)) {
+    if (part.empty()) return false;
+    for (char c : part)
+      if (std::isspace(static_cast<unsigned char>(c)) || c == '=' || c == '[' || c == ']' || c == '{' || c == '}')
+        return false;
+  }
+  return true;
+}
+
+// Sets `dotted` in `root`, creating the maps on the way. An existing non-map on the way
+// is an error: silently replacing `learner: x` by a map would hide a typo.
+void set_path(Node& root, const std::string& dotted, Node value, const SourceLocation& where) {
+  const std::vector<std::string> parts = split_dotted(dotted);
+  Node* node = &root;
+  std::string prefix;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    prefix = join_key(prefix, parts[i]);
+    Node* child = node->find(parts[i]);
+    if (!child) {
+      Node empty;
+      empty.kind = Node::Kind::Map;
+      empty.where = where;
+      node->set(parts[i], std::move(empty), where);
+      child = node->find(parts[i]);
+    } else if (child->is_null()) {
+      child->kind = Node::Kind::Map;
+    } else if (!child->is_map()) {
+      throw LocatedError(where, fmt::format("cannot set '{}': '{}' is {} (set at {}), not a map", dotted, prefix,
+                                            child->describe(), child->where.str()));
+    }
+    node = child;
+  }
+  node->set(parts.back(), std::move(value), where);
+}
+
+// ---------------------------------------------------------------------------------------
+// Composition
+
+struct GroupOverride {
+  std::string option;
+  SourceLocation where;
+  bool used = false;
+};
+
+struct Composer {
+  fs::path top_dir;                    // folder of the experiment file
+  std::vector<fs::path> conf_dirs;     // where `group: option` files are searched, in order
+  std::map<std::string, GroupOverride> group_overrides;
+  std::vector<fs::path> chain;         // files being composed, outermost first (cycle check)
+  std::vector<std::string> chain_names;
+
+  Node compose_file(const fs::path& file, const SourceLocation& included_from);
+  fs::path find_group_file(const std::string& group, const std::string& option, const SourceLocation& where) const;
+};
+
+std::vector<fs::path> conf_search_dirs(const fs::path& top_dir) {
+  std::vector<fs::path> dirs;
+  const fs::path repo_experiments = fs::weakly_canonical(fs::path(COLEARN_SOURCE_DIR) / "experiments");
+  fs::path dir = fs::weakly_canonical(fs::absolute(top_dir));
+  bool reached_repo = false;
+  while (true) {
+    dirs.push_back(dir / "conf");
+    if (dir == repo_experiments) {
+      reached_repo = true;
+      break;
+    }
+    if (!dir.has_parent_path() || dir.parent_path() == dir) break;
+    dir = dir.parent_path();
+  }
+  // An experiment outside the source tree still finds the shared groups.
+  if (!reached_repo) dirs.push_back(repo_experiments / "conf");
+  return dirs;
+}
+
+fs::path Composer::find_group_file(const std::string& group, const std::string& option,
+                                   const SourceLocation& where) const {
+  std::string stem = option;
+  if (fs::path(stem).extension() == ".yaml") stem = fs::path(stem).replace_extension().string();
+  for (const auto& dir : conf_dirs) {
+    const fs::path candidate = dir / group / (stem + ".yaml");
+    if (fs::is_regular_file(candidate)) return candidate;
+  }
+  std::set<std::string> available;
+  std::vector<std::string> searched;
+  for (const auto& dir : conf_dirs) {
+    searched.push_back((dir / group).string());
+    std::error_code ec;
+    if (!fs::is_directory(dir / group, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(dir / group, ec))
+      if (entry.path().extension() == ".yaml") available.insert(entry.path().stem().string());
+  }
+  const std::vector<std::string> names(available.begin(), available.end());
+  throw LocatedError(where, fmt::format("no option '{}' for config group '{}'{}; {} (searched {})", option, group,
+                                        did_you_mean(stem, names),
+                                        names.empty() ? "this group has no options"
+                                                      : "available: " + join_names(names),
+                                        join_names(searched)));
+}
+
+Node Composer::compose_file(const fs::path& file, const SourceLocation& included_from) {
+  const fs::path canonical = fs::weakly_canonical(fs::absolute(file));
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    if (chain[i] == canonical) {
+      std::string cycle;
+      for (std::size_t j = i; j < chain_names.size(); ++j) cycle += chain_names[j] + " -> ";
+      throw LocatedError(included_from, "defaults cycle: " + cycle + file.string());
+    }
+  }
+  Node root = load_yaml_file(file.string());
+  if (root.is_null()) {
+    root.kind = Node::Kind::Map;
+  } else if (!root.is_map()) {
+    throw LocatedError(root.where, "expected a map of keys at the top of the file, got " + root.describe());
+  }
+  const Node* defaults = root.find("defaults");
+  if (!defaults) return root;
+
+  chain.push_back(canonical);
+  chain_names.push_back(file.string());
+  const Node defaults_list = *defaults;
+  Node self = root;
+  self.erase("defaults");
+  Node result;
+  result.kind = Node::Kind::Map;
+  result.where = root.where;
+  bool self_merged = false;
+
+  if (!defaults_list.is_sequence() && !defaults_list.is_null())
+    throw LocatedError(defaults_list.where,
+                       "defaults: expected a list of file paths and 'group: option' items, got " +
+                           defaults_list.describe());
+  for (std::size_t index = 0; index < defaults_list.items.size(); ++index) {
+    const Node& item = defaults_list.items[index];
+    const std::string item_key = fmt::format("defaults[{}]", index);
+    if (item.is_scalar()) {
+      if (item.scalar == "_self_") {
+        merge_into(result, self);
+        self_merged = true;
+        continue;
+      }
+      fs::path path = fs::path(item.scalar);
+      if (path.is_relative()) path = file.parent_path() / path;
+      if (!fs::is_regular_file(path) && path.extension() != ".yaml") {
+        fs::path with_extension = path;
+        with_extension += ".yaml";
+        if (fs::is_regular_file(with_extension)) path = with_extension;
+      }
+      if (!fs::is_regular_file(path))
+        throw LocatedError(item.where, fmt::format("{}: no such file '{}' (looked for {}{})", item_key, item.scalar,
+                                                   path.string(),
+                                                   path.extension() == ".yaml" ? "" : " and " + path.string() + ".yaml"));
+      merge_into(result, compose_file(path.lexically_normal(), item.where));
+    } else if (item.is_map() && item.entries.size() == 1) {
+      const std::string& group = item.entries[0].first;
+      const Node& option_node = item.entries[0].second;
+      const SourceLocation key_at = item.key_where.empty() ? item.where : item.key_where[0];
+      std::string option;
+      SourceLocation option_at = option_node.where;
+      auto over = group_overrides.find(group);
+      if (over != group_overrides.end()) {
+        over->second.used = true;
+        option = over->second.option;
+        option_at = over->second.where;
+      } else if (option_node.is_null()) {
+        continue;  // `group: null` selects nothing (as in Hydra)
+      } else {
+        if (!option_node.is_scalar())
+          throw LocatedError(option_node.where, fmt::format("{}: expected an option name for group '{}', got {}",
+                                                            item_key, group, option_node.describe()));
+        option = option_node.scalar;
+      }
+      Node content = compose_file(find_group_file(group, option, option_at), option_at);
+      Node wrapped;
+      wrapped.kind = Node::Kind::Map;
+      wrapped.where = item.where;
+      wrapped.set(group, std::move(content), key_at);
+      merge_into(result, wrapped);
+    } else {
+      throw LocatedError(item.where, fmt::format("{}: expected a file path or a single 'group: option' pair, got {}",
+                                                 item_key, item.describe()));
+    }
+  }
+  if (!self_merged) merge_into(result, self);  // the file's own keys win (Hydra's _self_ last)
+  chain.pop_back();
+  chain_names.pop_back();
+  return result;
+}
+
+}  // namespace
+
+Node compose(const std::string& path, const std::vector<std::string>& overrides) {
+  return compose(path, overrides, 1);
+}
+
+Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index) {
+  struct KeyOverride {
+    std::string key;
+    std::string value;
+    SourceLocation where;
+  };
+  std::vector<KeyOverride> key_overrides;
+  Composer composer;
+  composer.top_dir = fs::path(path).parent_path();
+  composer.conf_dirs = conf_search_dirs(composer.top_dir.empty() ? fs::path(".") : composer.top_dir);
+
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const std::string& text = overrides[i];
+    const SourceLocation where{kCommandLine, first_override_index + static_cast<int>(i), 0};
+    const std::size_t eq = text.find('=');
+    if (eq == std::string::npos || eq == 0 || !is_valid_dotted_key(text.substr(0, eq)))
+      throw LocatedError(where, fmt::format("expected KEY=VALUE (for example learner.params.l0=0.01 or "
+                                            "learner=other_option), got '{}'",
+                                            text));
+    key_overrides.push_back({text.substr(0, eq), text.substr(eq + 1), where});
+    // A key without dots may name a defaults group; composition decides.
+    if (key_overrides.back().key.find('.') == std::string::npos)
+      composer.group_overrides[key_overrides.back().key] = GroupOverride{key_overrides.back().value, where, false};
+  }
+  if (!fs::is_regular_file(path)) throw Error(fmt::format("no such experiment file '{}'", path));
+
+  Node root = composer.compose_file(fs::path(path), SourceLocation{path, 0, 0});
+  root.erase("defaults");  // consumed: config.yaml is the composed result
+
+  for (const auto& over : key_overrides) {
+    auto group = composer.group_overrides.find(over.key);
+    if (group != composer.group_overrides.end() && group->second.used) continue;
+    Node value;
+    try {
+      value = load_yaml_string(over.value, kCommandLine);
+    } catch (const LocatedError& e) {
+      throw LocatedError(over.where, fmt::format("in override '{}={}': {}", over.key, over.value, e.message()));
+    }
+    value.relocate(over.where);
+    set_path(root, over.key, std::move(value), over.where);
+  }
+  return root;
+}
+
+Node with_values(const Node& root, const std::vector<std::pair<std::string, Node>>& values) {
+  Node copy = root;
+  for (const auto& [key, value] : values) set_path(copy, key, value, value.where);
+  return copy;
+}
+
+// ---------------------------------------------------------------------------------------
+// Strict validation of the host's keys
+
+namespace {
+
+/// A map section with a fixed set of keys: unknown keys are errors with a suggestion.
+class Section {
+ public:
+  Section(const Node* node, std::string path, std::vector<std::string> known)
+      : node_(node), path_(std::move(path)), known_(std::move(known)) {
+    if (node_ && node_->is_null()) node_ = nullptr;
+    if (node_ && !node_->is_map())
+      throw LocatedError(node_->where,
+                         fmt::format("{}: expected a map with keys {}, got {}", path_, join_names(known_),
+                                     node_->describe()));
+    if (!node_) return;
+    for (std::size_t i = 0; i < node_->entries.size(); ++i) {
+      const std::string& key = node_->entries[i].first;
+      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
+      const SourceLocation& at = i < node_->key_where.size() ? node_->key_where[i] : node_->where;
+      const std::string suggestion = did_you_mean(key, known_);
+      throw LocatedError(at, fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ", key,
+                                         suggestion.empty() ? "; expected one of: " + join_names(known_)
+                                                            : suggestion));
+    }
+  }
+
+  const Node* get(const std::string& key) const { return node_ ? node_->find(key) : nullptr; }
+  std::string key_path(const std::string& key) const { return join_key(path_, key); }
+  bool present() const { return node_ != nullptr; }
+
+  [[noreturn]] void missing(const std::string& key, const std::string& why, const SourceLocation& fallback) const {
+    throw LocatedError(node_ ? node_->where : fallback,
+                       fmt::format("{}missing required key '{}' ({})", path_.empty() ? "" : path_ + ": ", key, why));
+  }
+
+ private:
+  const Node* node_;
+  std::string path_;
+  std::vector<std::string> known_;
+};
+
+std::string read_string(const Node& node, const std::string& path) {
+  return at_key(path, [&]() -> std::string {
+    if (node.is_scalar()) return node.scalar;
+    throw LocatedError(node.where, "expected a string, got " + node.describe());
+  });
+}
+
+long long read_int(const Node& node, const std::string& path, long long min) {
+  const long long value = at_key(path, [&] { return node.as_int(); });
+  if (value < min)
+    throw LocatedError(node.where, fmt::format("{}: expected an integer >= {}, got {}", path, min, node.scalar));
+  return value;
+}
+
+bool read_bool(const Node& node, const std::string& path) {
+  return at_key(path, [&] { return node.as_bool(); });
+}
+
+// A relative path is taken relative to the file that wrote it (command-line values: the
+// working directory), so that included files can name paths next to themselves.
+std::string resolve_path(const std::string& value, const SourceLocation& where) {
+  fs::path path(value);
+  if (path.is_relative()) {
+    const bool from_file = !where.file.empty() && where.file.front() != '<';
+    path = (from_file ? fs::path(where.file).parent_path() : fs::path()) / path;
+  }
+  return fs::absolute(path).lexically_normal().string();
+}
+
+PluginChoice read_plugin_choice(const Node& node, const std::string& section, bool plugin_required) {
+  PluginChoice choice;
+  choice.section = section;
+  choice.where = node.where;
+  const Section keys(&node, section, {"plugin", "params"});
+  if (const Node* plugin = keys.get("plugin")) {
+    choice.plugin = read_string(*plugin, keys.key_path("plugin"));
+    if (choice.plugin.empty()) throw LocatedError(plugin->where, section + ".plugin: expected a plugin name, got ''");
+  } else if (plugin_required) {
+    keys.missing("plugin", "the name of the " + section + " plugin to use", node.where);
+  }
+  if (const Node* params = keys.get("params")) {
+    if (!params->is_map() && !params->is_null())
+      throw LocatedError(params->where,
+                         fmt::format("{}.params: expected a map of parameters, got {}", section, params->describe()));
+    choice.params = *params;
+  } else {
+    choice.params.where = node.where;
+  }
+  return choice;
+}
+
+// The deepest existing map along `dotted` and its keys, for a "did you mean" on sweep keys.
+std::vector<std::string> sibling_keys(const Node& root, const std::string& dotted, std::string* prefix) {
+  const std::vector<std::string> parts = split_dotted(dotted);
+  const Node* node = &root;
+  std::string walked;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    const Node* child = node->find(parts[i]);
+    if (!child || !child->is_map()) break;
+    node = child;
+    walked = join_key(walked, parts[i]);
+  }
+  std::vector<std::string> keys;
+  for (const auto& entry : node->entries) keys.push_back(join_key(walked, entry.first));
+  *prefix = walked;
+  return keys;
+}
+
+Sweep read_sweep(const Node& node, const Node& root) {
+  Sweep sweep;
+  sweep.where = node.where;
+  const Section keys(&node, "sweep", {"grid", "seeds"});
+  if (const Node* grid = keys.get("grid"); grid && !grid->is_map() && !grid->is_null())
+    throw LocatedError(grid->where, "sweep.grid: expected a map of dotted config keys to lists of values, got " +
+                                        grid->describe());
+  if (const Node* grid = keys.get("grid"); grid && grid->is_map()) {
+    for (std::size_t i = 0; i < grid->entries.size(); ++i) {
+      const auto& [key, values] = grid->entries[i];
+      const SourceLocation& key_at = i < grid->key_where.size() ? grid->key_where[i] : grid->where;
+      if (!is_valid_dotted_key(key))
+        throw LocatedError(key_at, fmt::format("sweep.grid: expected a dotted config key, got '{}'", key));
+      if (key == "sweep" || key.rfind("sweep.", 0) == 0)
+        throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its own settings");
+      if (!root.find_path(key)) {
+        std::string prefix;
+        const std::vector<std::string> nearby = sibling_keys(root, key, &prefix);
+        std::string hint = did_you_mean(key, nearby);
+        if (hint.empty() && key == "seed") hint = "; use sweep.seeds to repeat over seeds";
+        throw LocatedError(key_at,
+                           fmt::format("sweep.grid: '{}' is not a key of the composed config{} (only keys written "
+                                       "in the config can be swept: write it with its default value first)",
+                                       key, hint));
+      }
+      if (!values.is_sequence() || values.items.empty())
+        throw LocatedError(values.where, fmt::format("sweep.grid.{}: expected a non-empty list of values, got {}", key,
+                                                     values.describe()));
+      sweep.grid.emplace_back(key, values.items);
+    }
+  }
+  if (const Node* seeds = keys.get("seeds")) {
+    if (!seeds->is_sequence() || seeds->items.empty())
+      throw LocatedError(seeds->where,
+                         "sweep.seeds: expected a non-empty list of integers >= 0, got " + seeds->describe());
+    for (std::size_t i = 0; i < seeds->items.size(); ++i)
+      sweep.seeds.push_back(
+          static_cast<std::uint64_t>(read_int(seeds->items[i], fmt::format("sweep.seeds[{}]", i), 0)));
+  }
+  return sweep;
+}
+
+Schedule read_schedule(const Node* node, bool phases_required, const SourceLocation& fallback) {
+  Schedule schedule;
+  const Section keys(node, "schedule", {"shuffle", "limit_train", "limit_test", "phases"});
+  if (const Node* v = keys.get("shuffle")) schedule.shuffle = read_bool(*v, "schedule.shuffle");
+  if (const Node* v = keys.get("limit_train"))
+    schedule.limit_train = static_cast<std::size_t>(read_int(*v, "schedule.limit_train", 0));
+  if (const Node* v = keys.get("limit_test"))
+    schedule.limit_test = static_cast<std::size_t>(read_int(*v, "schedule.limit_test", 0));
+  const Node* phases = keys.get("phases");
+  if (!phases) {
+    if (!phases_required) return schedule;
+    if (!keys.present())
+      throw LocatedError(fallback, "missing required key 'schedule' (with 'phases': the training phases and their "
+                                   "epochs, needed for task: supervised)");
+    keys.missing("phases", "a list of {phase: NAME, epochs: N}, needed for task: supervised", fallback);
+  }
+  if (!phases->is_sequence() || phases->items.empty())
+    throw LocatedError(phases->where, "schedule.phases: expected a non-empty list of {phase: NAME, epochs: N}, got " +
+                                          phases->describe());
+  for (std::size_t i = 0; i < phases->items.size(); ++i) {
+    const Node& item = phases->items[i];
+    const std::string path = fmt::format("schedule.phases[{}]", i);
+    const Section phase_keys(&item, path, {"phase", "epochs"});
+    Phase phase;
+    phase.where = item.where;
+    if (const Node* name = phase_keys.get("phase")) phase.phase = read_string(*name, path + ".phase");
+    else phase_keys.missing("phase", "the learner's phase name, e.g. pretrain", item.where);
+    if (const Node* epochs = phase_keys.get("epochs"))
+      phase.epochs = static_cast<int>(read_int(*epochs, path + ".epochs", 0));
+    schedule.phases.push_back(std::move(phase));
+  }
+  return schedule;
+}
+
+}  // namespace
+
+Experiment parse_experiment(const Node& root, const std::string& file) {
+  if (!root.is_map())
+    throw LocatedError(root.where, "expected a map of experiment keys at the top, got " + root.describe());
+  Experiment exp;
+  exp.file = file;
+  exp.resolved = root;
+  const Section top(&root, "",
+                    {"name", "description", "seed", "task", "data_dir", "plugin_path", "dataset", "learner", "plant",
+                     "control", "schedule", "evaluation", "output", "sweep", "defaults"});
+  const SourceLocation file_start = root.where.file.empty() ? SourceLocation{file, 1, 1} : root.where;
+
+  exp.name = fs::path(file).stem().string();
+  if (const Node* v = top.get("name")) {
+    exp.name = read_string(*v, "name");
+    if (exp.name.empty()) throw LocatedError(v->where, "name: expected a non-empty name");
+  }
+  if (const Node* v = top.get("description")) exp.description = read_string(*v, "description");
+  if (const Node* v = top.get("seed")) exp.seed = static_cast<std::uint64_t>(read_int(*v, "seed", 0));
+  if (const Node* v = top.get("task")) {
+    exp.task = read_string(*v, "task");
+    if (exp.task != "supervised" && exp.task != "control") {
+      const std::string hint = did_you_mean(exp.task, {"supervised", "control"});
+      throw LocatedError(v->where, fmt::format("task: expected supervised or control, got '{}'{}", exp.task, hint));
+    }
+  }
+  const bool control_task = exp.task == "control";
+
+  if (const Node* v = top.get("data_dir")) exp.data_dir = resolve_path(read_string(*v, "data_dir"), v->where);
+  else exp.data_dir = default_data_dir();
+
+  if (const Node* v = top.get("plugin_path")) {
+    if (!v->is_sequence())
+      throw LocatedError(v->where, "plugin_path: expected a list of folders, got " + v->describe());
+    for (std::size_t i = 0; i < v->items.size(); ++i)
+      exp.plugin_path.push_back(
+          resolve_path(read_string(v->items[i], fmt::format("plugin_path[{}]", i)), v->items[i].where));
+  }
+
+  if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", true);
+  else if (!control_task) top.missing("dataset", "the dataset plugin, needed for task: supervised", file_start);
+  else exp.dataset.section = "dataset";
+
+  if (const Node* v = top.get("learner")) exp.learner = read_plugin_choice(*v, "learner", true);
+  else top.missing("learner", "the learner plugin", file_start);
+
+  if (const Node* v = top.get("plant")) {
+    if (!control_task)
+      throw LocatedError(*root.key_location("plant"), "plant: only used with task: control (this experiment is "
+                                                      "task: supervised)");
+    exp.plant = read_plugin_choice(*v, "plant", true);
+  } else if (control_task) {
+    top.missing("plant", "the plant plugin, needed for task: control", file_start);
+  }
+
+  if (const Node* v = top.get("control")) {
+    if (!control_task)
+      throw LocatedError(*root.key_location("control"), "control: only allowed with task: control (this experiment "
+                                                        "is task: supervised)");
+    if (!v->is_map() && !v->is_null())
+      throw LocatedError(v->where, "control: expected a map of control-loop settings, got " + v->describe());
+    exp.control = *v;
+  }
+
+  exp.schedule = read_schedule(top.get("schedule"), !control_task, file_start);
+
+  {
+    const Section keys(top.get("evaluation"), "evaluation", {"train_metrics", "every_epochs"});
+    if (const Node* v = keys.get("train_metrics")) exp.evaluation.train_metrics = read_bool(*v, "evaluation.train_metrics");
+    if (const Node* v = keys.get("every_epochs"))
+      exp.evaluation.every_epochs = static_cast<int>(read_int(*v, "evaluation.every_epochs", 1));
+  }
+  {
+    const Section keys(top.get("output"), "output", {"dir", "plots"});
+    if (const Node* v = keys.get("dir")) {
+      exp.output.dir = read_string(*v, "output.dir");
+      if (exp.output.dir.empty()) throw LocatedError(v->where, "output.dir: expected a folder name, got ''");
+    }
+    if (const Node* v = keys.get("plots")) exp.output.plots = read_bool(*v, "output.plots");
+  }
+  if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
+  return exp;
+}
+
+// ---------------------------------------------------------------------------------------
+// Plugin params
+
+namespace {
+
+struct GivenParam {
+  const Node* value;
+  SourceLocation key_at;
+};
+
+// "got -1" for scalars as written, "got a list" otherwise.
+std::string shown(const Node& node) {
+  if (node.is_scalar()) return node.quoted ? "\"" + node.scalar + "\"" : node.scalar;
+  return node.describe();
+}
+
+bool is_spec_name(const ParamSpecs& specs, const std::string& name) {
+  for (const auto& s : specs)
+    if (s.name == name) return true;
+  return false;
+}
+
+bool is_spec_prefix(const ParamSpecs& specs, const std::string& prefix) {
+  for (const auto& s : specs)
+    if (s.name.size() > prefix.size() && s.name.compare(0, prefix.size(), prefix) == 0 && s.name[prefix.size()] == '.')
+      return true;
+  return false;
+}
+
+std::vector<std::string> spec_names_and_prefixes(const ParamSpecs& specs) {
+  std::vector<std::string> names;
+  for (const auto& s : specs) {
+    names.push_back(s.name);
+    for (std::size_t dot = s.name.find('.'); dot != std::string::npos; dot = s.name.find('.', dot + 1))
+      names.push_back(s.name.substr(0, dot));
+  }
+  return names;
+}
+
+std::string known_list(const ParamSpecs& specs) {
+  if (specs.empty()) return "this plugin takes no parameters";
+  std::vector<std::string> names;
+  for (const auto& s : specs) names.push_back(s.name);
+  return "known: " + join_names(names);
+}
+
+// Flattens nested maps to dotted spec names ("pretrain: {l0: 1}" and "pretrain.l0: 1").
+void collect_given(const Node& map, const std::string& prefix, const ParamSpecs& specs, const std::string& section,
+                   std::map<std::string, GivenParam>& given) {
+  for (std::size_t i = 0; i < map.entries.size(); ++i) {
+    const auto& [key, value] = map.entries[i];
+    const std::string full = join_key(prefix, key);
+    const SourceLocation& key_at = i < map.key_where.size() ? map.key_where[i] : map.where;
+    if (is_spec_name(specs, full)) {
+      auto previous = given.find(full);
+      if (previous != given.end())
+        throw LocatedError(key_at, fmt::format("{}.{}: set twice (also at {})", section, full,
+                                               previous->second.key_at.str()));
+      given.emplace(full, GivenParam{&value, key_at});
+    } else if (is_spec_prefix(specs, full)) {
+      if (!value.is_map()) {
+        std::vector<std::string> inner;
+        for (const auto& s : specs)
+          if (s.name.compare(0, full.size() + 1, full + ".") == 0) inner.push_back(s.name.substr(full.size() + 1));
+        throw LocatedError(value.where, fmt::format("{}.{}: expected a map with keys {}, got {}", section, full,
+                                                    join_names(inner), value.describe()));
+      }
+      collect_given(value, full, specs, section, given);
+    } else {
+      throw LocatedError(key_at, fmt::format("{}: unknown key '{}'{}; {}", section, full,
+                                             did_you_mean(full, spec_names_and_prefixes(specs)), known_list(specs)));
+    }
+  }
+}
+
+// Parses a location string written by SourceLocation::str() back ("exp.yaml:12:7").
+std::optional<SourceLocation> parse_location(const std::string& text) {
+  SourceLocation where;
+  const std::size_t last = text.rfind(':');
+  if (last == std::string::npos) return std::nullopt;
+  auto number = [](const std::string& s) -> int {
+    if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), ::isdigit)) return -1;
+    return std::stoi(s);
+  };
+  const int tail = number(text.substr(last + 1));
+  if (tail < 0) return std::nullopt;
+  const std::size_t before = last == 0 ? std::string::npos : text.rfind(':', last - 1);
+  const int middle = before == std::string::npos ? -1 : number(text.substr(before + 1, last - before - 1));
+  if (middle >= 0) {
+    where.file = text.substr(0, before);
+    where.line = middle;
+    where.column = tail;
+  } else {
+    where.file = text.substr(0, last);
+    where.line = tail;
+  }
+  return where;
+}
+
+Params build_params_located(const ParamSpecs& specs, const Node& params, const std::string& section,
+                            const PluginRegistry& registry, const HostContext& context,
+                            std::map<std::string, SourceLocation>& locations);
+
+// YAML `sigmoid` or `{name: leaky_relu, slope: 0.1}` -> a built activation plugin.
+ActivationPtr build_activation(const Node& node, const std::string& path, const PluginRegistry& registry,
+                               const HostContext& context) {
+  const Node* name_node = nullptr;
+  Node plugin_params;
+  plugin_params.where = node.where;
+  if (node.is_scalar()) {
+    name_node = &node;
+  } else if (node.is_map()) {
+    name_node = node.find("name");
+    if (!name_node)
+      throw LocatedError(node.where, path + ": expected an activation map with a 'name' key, e.g. "
+                                            "{name: leaky_relu, slope: 0.1}");
+    plugin_params = node;
+    plugin_params.erase("name");
+  } else {
+    throw LocatedError(node.where, fmt::format("{}: expected an activation (a plugin name such as sigmoid, or "
+                                               "{{name: leaky_relu, slope: 0.1}}), got {}",
+                                               path, node.describe()));
+  }
+  const std::string name = read_string(*name_node, path + (node.is_map() ? ".name" : ""));
+  const PluginRecord* record = nullptr;
+  try {
+    record = &registry.require(PluginKind::Activation, name);
+  } catch (const LocatedError&) {
+    throw;
+  } catch (const Error& e) {
+    throw LocatedError(name_node->where, path + ": " + e.what());
+  }
+  std::map<std::string, SourceLocation> locations;
+  const Params built = build_params_located(record->params, plugin_params, path, registry, context, locations);
+  try {
+    return registry.create_shared<Activation>(*record, built, context);
+  } catch (const ConfigError& e) {
+    auto at = locations.find(e.param());
+    throw LocatedError(at != locations.end() ? at->second : node.where,
+                       fmt::format("{}.{}: expected {}", path, e.param(), e.expected()));
+  } catch (const std::exception& e) {
+    throw LocatedError(node.where, fmt::format("{}: activation '{}' could not be built: {}", path, name, e.what()));
+  }
+}
+
+ActivationPtr build_default_activation(const ParamSpec& spec, const std::string& path, const SourceLocation& where,
+                                       const PluginRegistry& registry, const HostContext& context) {
+  Node name;
+  name.kind = Node::Kind::Scalar;
+  name.scalar = spec.default_activation;
+  name.where = where;
+  try {
+    return build_activation(name, path, registry, context);
+  } catch (const LocatedError& e) {
+    throw LocatedError(where, fmt::format("{} (the default activation of {})", e.message(), path));
+  }
+}
+
+template <class T, class Read>
+std::vector<T> read_list(const Node& node, const std::string& path, Read&& read) {
+  if (!node.is_sequence())
+    throw LocatedError(node.where, fmt::format("{}: expected a list, got {}", path, node.describe()));
+  std::vector<T> values;
+  values.reserve(node.items.size());
+  for (std::size_t i = 0; i < node.items.size(); ++i) {
+    const Node& item = node.items[i];
+    values.push_back(at_key(fmt::format("{}[{}]", path, i), [&] { return read(item); }));
+  }
+  return values;
+}
+
+ParamValue read_param(const ParamSpec& spec, const Node& node, const std::string& path, const PluginRegistry& registry,
+                      const HostContext& context) {
+  auto as_string = [](const Node& n) -> std::string {
+    if (!n.is_scalar()) throw LocatedError(n.where, "expected a string, got " + n.describe());
+    return n.scalar;
+  };
+  switch (spec.type) {
+    case ParamType::Bool: return at_key(path, [&] { return node.as_bool(); });
+    case ParamType::Int: return static_cast<std::int64_t>(at_key(path, [&] { return node.as_int(); }));
+    case ParamType::Real: return at_key(path, [&] { return node.as_double(); });
+    case ParamType::String: return at_key(path, [&] { return as_string(node); });
+    case ParamType::IntList:
+      return read_list<std::int64_t>(node, path, [](const Node& n) { return static_cast<std::int64_t>(n.as_int()); });
+    case ParamType::RealList: return read_list<double>(node, path, [](const Node& n) { return n.as_double(); });
+    case ParamType::StringList: return read_list<std::string>(node, path, as_string);
+    case ParamType::Activation: return build_activation(node, path, registry, context);
+    case ParamType::ActivationList: {
+      std::vector<ActivationPtr> list;
+      if (!node.is_sequence()) {
+        list.push_back(build_activation(node, path, registry, context));  // one for every layer
+        return list;
+      }
+      for (std::size_t i = 0; i < node.items.size(); ++i)
+        list.push_back(build_activation(node.items[i], fmt::format("{}[{}]", path, i), registry, context));
+      return list;
+    }
+  }
+  throw Error("unknown parameter type");
+}
+
+// Points a range error at the first list element that breaks the rule, not at the list.
+const Node& offending_element(const ParamSpec& spec, const ParamValue& value, const Node& node, std::string* path) {
+  auto first_bad = [&](const auto& list) -> std::ptrdiff_t {
+    using Vector = std::decay_t<decltype(list)>;
+    for (std::size_t i = 0; i < list.size(); ++i)
+      if (!spec.check(ParamValue(Vector{list[i]})).empty()) return static_cast<std::ptrdiff_t>(i);
+    return -1;
+  };
+  std::ptrdiff_t bad = -1;
+  if (const auto* v = std::get_if<std::vector<std::int64_t>>(&value)) bad = first_bad(*v);
+  if (const auto* v = std::get_if<std::vector<double>>(&value)) bad = first_bad(*v);
+  if (const auto* v = std::get_if<std::vector<std::string>>(&value)) bad = first_bad(*v);
+  if (bad < 0 || !node.is_sequence() || static_cast<std::size_t>(bad) >= node.items.size()) return node;
+  *path = fmt::format("{}[{}]", *path, bad);
+  return node.items[static_cast<std::size_t>(bad)];
+}
+
+Params build_params_located(const ParamSpecs& specs, const Node& params, const std::string& section,
+                            const PluginRegistry& registry, const HostContext& context,
+                            std::map<std::string, SourceLocation>& locations) {
+  if (!params.is_map() && !params.is_null())
+    throw LocatedError(params.where, fmt::format("{}: expected a map of parameters ({}), got {}", section,
+                                                 known_list(specs), params.describe()));
+  std::map<std::string, GivenParam> given;
+  if (params.is_map()) collect_given(params, "", specs, section, given);
+
+  Params result;
+  for (const auto& spec : specs) {
+    const std::string path = join_key(section, spec.name);
+    auto it = given.find(spec.name);
+    if (it == given.end()) {
+      ParamValue value = spec.default_value;
+      if (spec.type == ParamType::Activation) {
+        value = build_default_activation(spec, path, params.where, registry, context);
+      } else if (spec.type == ParamType::ActivationList) {
+        value = std::vector<ActivationPtr>{build_default_activation(spec, path, params.where, registry, context)};
+      }
+      const std::string problem = spec.check(value);
+      if (!problem.empty())
+        throw Error(fmt::format("plugin bug: the default of {} does not satisfy its own rule (expected {})", path,
+                                problem));
+      result.set(spec.name, std::move(value));
+      result.set_source(spec.name, "default");
+      continue;
+    }
+    const Node& node = *it->second.value;
+    ParamValue value = read_param(spec, node, path, registry, context);
+    const std::string problem = spec.check(value);
+    if (!problem.empty()) {
+      std::string element_path = path;
+      const Node& bad = offending_element(spec, value, node, &element_path);
+      throw LocatedError(bad.where, fmt::format("{}: expected {}, got {}", element_path, problem, shown(bad)));
+    }
+    result.set(spec.name, std::move(value));
+    const SourceLocation where = node.where.file.empty() ? it->second.key_at : node.where;
+    result.set_source(spec.name, where.str());
+    locations[spec.name] = where;
+  }
+  return result;
+}
+
+}  // namespace
+
+Params build_params(const ParamSpecs& specs, const Node& params, const std::string& section,
+                    const PluginRegistry& registry, const HostContext& context) {
+  std::map<std::string, SourceLocation> locations;
+  return build_params_located(specs, params, section, registry, context, locations);
+}
+
+LocatedError locate_config_error(const ConfigError& error, const Params& params, const std::string& section,
+                                 const SourceLocation& fallback) {
+  SourceLocation where = fallback;
+  if (params.has(error.param()))
+    if (auto parsed = parse_location(params.source(error.param()))) where = *parsed;
+  return LocatedError(where, fmt::format("{}: expected {}", join_key(section, error.param()), error.expected()));
+}
+
+}  // namespace colearn::host::config
