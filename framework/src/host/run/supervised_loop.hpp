@@ -51,6 +51,10 @@ struct TrainingOutcome {
 /// ProblemShape from a dataset's info (input, target and regressor sizes, classes).
 ProblemShape problem_shape(const DatasetInfo& info);
 
+/// Checks every phase of a schedule against learner.phases() (and epochs >= 1); throws
+/// config::LocatedError at the phase listing the accepted ones.
+void check_schedule_phases(const Learner& learner, const std::vector<config::Phase>& phases);
+
 /// Trains `learner`, already set up for problem_shape(dataset.info()), on `dataset`.
 /// Checks every phase against learner.phases() first (LocatedError at the phase's
 /// location listing the accepted ones). Writes plan.metrics_file in ctx.folder after every

@@ -1,0 +1,34 @@
+// SIGINT/SIGTERM: first one requests a clean stop, a second one exits at once.
+#include "host/run/interrupt.hpp"
+
+#include <csignal>
+
+#include <unistd.h>
+
+namespace colearn::host::run {
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_interrupt_signal(int) {
+  if (g_interrupted.exchange(true)) {
+    // Only async-signal-safe calls here.
+    static const char message[] = "\ncolearn: interrupted again, exiting now\n";
+    (void)!::write(STDERR_FILENO, message, sizeof message - 1);
+    ::_exit(kInterruptedExitCode);
+  }
+}
+}  // namespace
+
+std::atomic<bool>& interrupt_flag() { return g_interrupted; }
+
+void install_interrupt_handlers() {
+  struct sigaction action {};
+  action.sa_handler = &on_interrupt_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  ::sigaction(SIGINT, &action, nullptr);
+  ::sigaction(SIGTERM, &action, nullptr);
+}
+
+}  // namespace colearn::host::run

@@ -1,0 +1,130 @@
+// Atomic file writes and never-overwriting run folders.
+#include "host/run/run_folder.hpp"
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "colearn/error.hpp"
+
+namespace colearn::host::run {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string system_reason() { return std::strerror(errno); }
+
+// Durability of the rename itself needs the folder's entry flushed too.
+void fsync_folder(const fs::path& folder) {
+  const int fd = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return;  // best effort: the file itself is already on disk
+  ::fsync(fd);
+  ::close(fd);
+}
+
+}  // namespace
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path target(path);
+  const std::string temp = fmt::format("{}.tmp-{}-{}", path, ::getpid(), counter.fetch_add(1));
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(fmt::format("cannot write {}: creating {} failed: {}", path, temp, system_reason()));
+  const char* data = content.data();
+  std::size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const std::string reason = system_reason();
+      ::close(fd);
+      ::unlink(temp.c_str());
+      throw Error(fmt::format("cannot write {}: {}", path, reason));
+    }
+    data += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const std::string reason = system_reason();
+    ::unlink(temp.c_str());
+    throw Error(fmt::format("cannot write {}: flushing failed: {}", path, reason));
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string reason = system_reason();
+    ::unlink(temp.c_str());
+    throw Error(fmt::format("cannot write {}: renaming {} failed: {}", path, temp, reason));
+  }
+  fsync_folder(target.parent_path());
+}
+
+std::string create_unique_folder(const std::string& parent, const std::string& stem) {
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  if (ec) throw Error(fmt::format("cannot create the output folder {}: {}", parent, ec.message()));
+  for (int n = 1; n < 100000; ++n) {
+    const fs::path candidate = fs::path(parent) / (n == 1 ? stem : fmt::format("{}-{}", stem, n));
+    // mkdir is atomic: two processes (or sweep threads) never get the same folder.
+    if (::mkdir(candidate.c_str(), 0755) == 0) return candidate.string();
+    if (errno != EEXIST)
+      throw Error(fmt::format("cannot create the run folder {}: {}", candidate.string(), system_reason()));
+  }
+  throw Error(fmt::format("cannot create a run folder under {}: every name {}-N is taken", parent, stem));
+}
+
+std::string safe_file_name(const std::string& text, std::size_t max_length) {
+  std::string out;
+  for (char c : text) {
+    if (out.size() >= max_length) break;
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '_' || c == '+' || c == '=' || c == '-';
+    out += ok ? c : '_';
+  }
+  if (out.empty() || out == "." || out == "..") return "run";
+  return out;
+}
+
+namespace {
+std::tm local_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  ::localtime_r(&now, &local);
+  return local;
+}
+}  // namespace
+
+std::string timestamp_for_folder() {
+  const std::tm t = local_now();
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%d-%H%M%S", &t);
+  return text;
+}
+
+std::string timestamp_iso8601() {
+  const std::tm t = local_now();
+  char text[40];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S%z", &t);
+  return text;
+}
+
+std::string RunFolder::file(const std::string& name) const { return (fs::path(path_) / name).string(); }
+
+void RunFolder::write_file_atomic(const std::string& name, const std::string& content) const {
+  const fs::path target = fs::path(path_) / name;
+  if (target.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) throw Error(fmt::format("cannot create the folder {}: {}", target.parent_path().string(), ec.message()));
+  }
+  run::write_file_atomic(target.string(), content);
+}
+
+}  // namespace colearn::host::run

@@ -1,0 +1,176 @@
+// One run: folder, config.yaml, run.log, the task, plots, summary.json.
+#include "host/run/runner.hpp"
+
+#include <chrono>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "colearn/error.hpp"
+#include "colearn/version.hpp"
+#include "host/config/node.hpp"
+#include "host/control/control_config.hpp"
+#include "host/control/control_task.hpp"
+#include "host/run/interrupt.hpp"
+#include "host/run/plugin_build.hpp"
+#include "host/run/run_plots.hpp"
+#include "host/run/summary.hpp"
+#include "host/run/supervised_loop.hpp"
+#include "host/run/sweep.hpp"
+
+namespace colearn::host::run {
+
+namespace fs = std::filesystem;
+
+void scan_plugins(const config::Experiment& experiment, PluginRegistry& registry) {
+  std::vector<std::string> directories = experiment.plugin_path;
+  for (const std::string& d : PluginRegistry::default_search_path()) directories.push_back(d);
+  registry.scan(directories);
+}
+
+HostContext host_context_for(const config::Experiment& experiment, const std::string& run_dir) {
+  HostContext context;
+  context.data_dir = experiment.data_dir;
+  std::error_code ec;
+  const fs::path file = fs::absolute(experiment.file, ec);
+  context.config_dir = ec ? fs::path(experiment.file).parent_path().string() : file.parent_path().string();
+  context.run_dir = run_dir;
+  return context;
+}
+
+namespace {
+
+void validate_one(const config::Experiment& experiment, const PluginRegistry& registry) {
+  const HostContext context = host_context_for(experiment, "");
+  resolve_plugin(experiment.dataset, PluginKind::Dataset, registry, context);
+  const ResolvedPlugin learner = resolve_plugin(experiment.learner, PluginKind::Learner, registry, context);
+  // Constructing the learner loads nothing but runs its own multi-parameter checks.
+  const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);
+  check_schedule_phases(*made, experiment.schedule.phases);
+  if (experiment.task == "control") {
+    if (!experiment.plant)
+      throw config::LocatedError(experiment.resolved.where, "task: control needs a 'plant:' section");
+    const ResolvedPlugin plant = resolve_plugin(*experiment.plant, PluginKind::Plant, registry, context);
+    const auto made_plant = create_plugin<Plant>(plant, *experiment.plant, registry, context);
+    control::parse_control(experiment.control, made_plant->info().joints);
+  }
+}
+
+}  // namespace
+
+void validate_experiment(const config::Experiment& experiment, const PluginRegistry& registry) {
+  validate_one(experiment, registry);
+  if (experiment.sweep.empty()) return;
+  // One check per grid cell: seeds change no types.
+  std::size_t last_cell = static_cast<std::size_t>(-1);
+  for (const SweepPoint& point : sweep_points(experiment)) {
+    if (point.cell == last_cell) continue;
+    last_cell = point.cell;
+    validate_one(point_experiment(experiment, point), registry);
+  }
+}
+
+int exit_code(const RunResult& result) {
+  switch (result.status) {
+    case RunStatus::Completed: return 0;
+    case RunStatus::Interrupted: return kInterruptedExitCode;
+    case RunStatus::Failed: return result.config_error ? 2 : 1;
+    case RunStatus::Diverged: return 1;
+  }
+  return 1;
+}
+
+RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
+                  const std::string& stem, bool console, const std::atomic<bool>& interrupted) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  RunResult result;
+  result.folder = create_unique_folder(parent, stem);
+  RunContext ctx(experiment, registry, host_context_for(experiment, result.folder), RunFolder(result.folder),
+                 interrupted, console);
+  RunTimes times;
+  times.started = timestamp_iso8601();
+  try {
+    ctx.log.open(ctx.folder.file("run.log"), console);
+    ctx.log.info("colearn {}: experiment '{}' ({}), task {}, seed {}", framework_version(), experiment.name,
+                 experiment.file, experiment.task, experiment.seed);
+    ctx.log.info("run folder {}", result.folder);
+    ctx.folder.write_file_atomic("config.yaml", config::to_yaml(experiment.resolved));
+    if (experiment.task == "supervised") {
+      run_supervised_task(ctx);
+    } else if (experiment.task == "control") {
+      control::run_control_task(ctx);
+    } else {
+      throw Error(fmt::format("unknown task '{}'; expected supervised or control", experiment.task));
+    }
+  } catch (const std::exception& error) {
+    ctx.progress.finish();
+    const bool ours = dynamic_cast<const Error*>(&error) != nullptr;
+    result.config_error = is_config_error(error);
+    ctx.summary.stop(RunStatus::Failed, ours ? error.what() : fmt::format("internal error: {}", error.what()));
+    ctx.log.warn("run failed: {}", ctx.summary.message);
+  }
+
+  if (experiment.output.plots) {
+    try {
+      for (const std::string& problem : plot_metrics(ctx.folder)) {
+        ctx.log.warn("plots: {}", problem);
+        ctx.summary.warnings.push_back("plots: " + problem);
+      }
+    } catch (const std::exception& error) {
+      ctx.log.warn("plots: {}", error.what());
+      ctx.summary.warnings.push_back(std::string("plots: ") + error.what());
+    }
+  }
+
+  times.finished = timestamp_iso8601();
+  times.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  try {
+    ctx.folder.write_file_atomic("summary.json", summary_json(ctx, times).dump(2) + "\n");
+  } catch (const std::exception& error) {
+    ctx.summary.stop(RunStatus::Failed, error.what());
+    ctx.log.warn("{}", error.what());
+  }
+  ctx.log.info("finished: {}{}{} ({:.1f} s)", to_string(ctx.summary.status), ctx.summary.message.empty() ? "" : ": ",
+               ctx.summary.message, times.total_seconds);
+  result.status = ctx.summary.status;
+  result.message = ctx.summary.message;
+  result.final_metrics = ctx.summary.final_metrics;
+  result.seconds = times.total_seconds;
+  return result;
+}
+
+namespace {
+std::string finals_line(const std::map<std::string, double>& finals) {
+  std::string line;
+  for (const auto& [name, value] : finals)
+    if (name.rfind("test_", 0) == 0) line += fmt::format(" {}={:.6g}", name, value);
+  return line;
+}
+}  // namespace
+
+int run_experiment_file(const std::string& file, const std::vector<std::string>& overrides, const RunOptions& options) {
+  const config::Node root = config::compose(file, overrides);
+  const config::Experiment experiment = config::parse_experiment(root, file);
+  PluginRegistry registry;
+  scan_plugins(experiment, registry);
+  validate_experiment(experiment, registry);  // configuration errors: before any folder exists
+
+  const std::string parent = options.out_dir.empty() ? experiment.output.dir : options.out_dir;
+  install_interrupt_handlers();
+  if (!experiment.sweep.empty()) {
+    const auto [folder, code] = run_sweep(experiment, registry, parent, options);
+    fmt::print("{}\n", folder);
+    return code;
+  }
+  const std::string stem = timestamp_for_folder() + "-" + safe_file_name(experiment.name);
+  const RunResult result = run_one(experiment, registry, parent, stem, !options.quiet, interrupt_flag());
+  if (result.status == RunStatus::Interrupted) fmt::print(stderr, "colearn: {}\n", result.message);
+  else if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: error: {}\n", result.message);
+  if (!options.quiet) fmt::print("{}:{}\n", to_string(result.status), finals_line(result.final_metrics));
+  fmt::print("{}\n", result.folder);
+  std::fflush(stdout);
+  return exit_code(result);
+}
+
+}  // namespace colearn::host::run

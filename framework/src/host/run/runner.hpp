@@ -1,0 +1,57 @@
+// `colearn run` and `colearn validate`: one run into a new run folder, a sweep into a
+// sweep folder, or a check of everything short of loading data.
+#pragma once
+
+#include <atomic>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "host/config/experiment.hpp"
+#include "host/plugin/registry.hpp"
+#include "host/run/run_context.hpp"
+
+namespace colearn::host::run {
+
+struct RunOptions {
+  std::string out_dir;  // parent of the run folder; "" = the experiment's output.dir
+  int jobs = 1;         // sweep points run at once
+  bool quiet = false;   // no log echo and no progress line on stderr
+};
+
+/// How one run ended, as the CLI and a sweep need it.
+struct RunResult {
+  RunStatus status = RunStatus::Completed;
+  std::string message;
+  std::string folder;  // the run folder ("" if it could not be created)
+  std::map<std::string, double> final_metrics;
+  bool config_error = false;  // the failure was the configuration's (exit code 2)
+  double seconds = 0.0;
+};
+
+/// Scans the experiment's plugin_path (first) and then the default search path.
+void scan_plugins(const config::Experiment& experiment, PluginRegistry& registry);
+
+/// The HostContext a run's plugins see (data_dir, folder of the experiment file, run_dir).
+HostContext host_context_for(const config::Experiment& experiment, const std::string& run_dir);
+
+/// Everything `colearn validate` checks after parsing: each plugin exists and its params
+/// validate (no data is loaded); every sweep point parses. Throws the first error.
+void validate_experiment(const config::Experiment& experiment, const PluginRegistry& registry);
+
+/// Runs `experiment` (its sweep ignored) in a new folder `<parent>/<stem>[-N]`: writes
+/// config.yaml, run.log, the task's files, plots and summary.json (whatever happens).
+/// `console`: echo the log to stderr and draw the progress line.
+RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
+                  const std::string& stem, bool console, const std::atomic<bool>& interrupted);
+
+/// The exit code of a finished run: 0 completed, 130 interrupted, 2 configuration error,
+/// 1 otherwise (failed, diverged).
+int exit_code(const RunResult& result);
+
+/// `colearn run FILE [KEY=VALUE...]`: a single run or, with `sweep:`, a sweep. Prints the
+/// run (or sweep) folder as the last line on stdout. Returns the process exit code; errors
+/// before any folder exists are thrown.
+int run_experiment_file(const std::string& file, const std::vector<std::string>& overrides, const RunOptions& options);
+
+}  // namespace colearn::host::run

@@ -1,0 +1,280 @@
+// Sweeps: expansion of grid x seeds, a thread pool over points, sweep.csv / sweep.md.
+#include "host/run/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "colearn/error.hpp"
+#include "host/config/node.hpp"
+#include "host/run/interrupt.hpp"
+#include "host/run/metrics.hpp"
+#include "host/run/run_folder.hpp"
+#include "host/run/run_log.hpp"
+
+namespace colearn::host::run {
+
+namespace {
+
+std::string value_text(const config::Node& node) {
+  if (node.is_scalar()) return node.scalar;
+  std::string text = config::to_yaml(node);
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  return text;
+}
+
+config::Node seed_node(std::uint64_t seed, const config::SourceLocation& where) {
+  config::Node node;
+  node.kind = config::Node::Kind::Scalar;
+  node.scalar = std::to_string(seed);
+  node.where = where;
+  return node;
+}
+
+}  // namespace
+
+std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
+  const auto& grid = experiment.sweep.grid;
+  const bool seed_axis = !experiment.sweep.seeds.empty();
+  const std::vector<std::uint64_t> seeds = seed_axis ? experiment.sweep.seeds : std::vector<std::uint64_t>{experiment.seed};
+  std::size_t cells = 1;
+  for (const auto& axis : grid) cells *= axis.second.size();
+  const std::size_t total = cells * seeds.size();
+  const int width = std::max<int>(3, static_cast<int>(std::to_string(total).size()));
+
+  std::vector<SweepPoint> points;
+  points.reserve(total);
+  for (std::size_t cell = 0; cell < cells; ++cell) {
+    // Mixed radix, last axis fastest: the grid in reading order.
+    std::vector<std::size_t> index(grid.size());
+    std::size_t rest = cell;
+    for (std::size_t k = grid.size(); k-- > 0;) {
+      index[k] = rest % grid[k].second.size();
+      rest /= grid[k].second.size();
+    }
+    std::vector<std::string> parts;
+    std::vector<std::pair<std::string, config::Node>> values;
+    for (std::size_t k = 0; k < grid.size(); ++k) {
+      const config::Node& v = grid[k].second[index[k]];
+      values.emplace_back(grid[k].first, v);
+      parts.push_back(grid[k].first + "=" + value_text(v));
+    }
+    const std::string cell_label = parts.empty() ? "(all)" : fmt::format("{}", fmt::join(parts, " "));
+    for (std::uint64_t seed : seeds) {
+      SweepPoint point;
+      point.values = values;
+      point.cell = cell;
+      point.cell_label = cell_label;
+      std::vector<std::string> name_parts = parts;
+      if (seed_axis) {
+        point.values.emplace_back("seed", seed_node(seed, experiment.sweep.where));
+        name_parts.push_back(fmt::format("seed={}", seed));
+      }
+      point.name = safe_file_name(
+          fmt::format("{:0{}}-{}", points.size() + 1, width, fmt::join(name_parts, "-")), 120);
+      points.push_back(std::move(point));
+    }
+  }
+  return points;
+}
+
+config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point) {
+  config::Node root = config::with_values(experiment.resolved, point.values);
+  for (std::size_t i = 0; i < root.entries.size(); ++i) {
+    if (root.entries[i].first != "sweep") continue;
+    root.entries.erase(root.entries.begin() + static_cast<std::ptrdiff_t>(i));
+    if (i < root.key_where.size()) root.key_where.erase(root.key_where.begin() + static_cast<std::ptrdiff_t>(i));
+    break;
+  }
+  config::Experiment parsed = config::parse_experiment(root, experiment.file);
+  parsed.resolved = root;
+  return parsed;
+}
+
+namespace {
+
+struct CellStats {
+  std::string label;
+  std::vector<std::string> values;  // one per grid axis
+  std::size_t runs = 0;
+  std::map<RunStatus, std::size_t> statuses;
+  std::map<std::string, std::vector<double>> finals;  // completed runs only, in seed order
+};
+
+struct MeanStd {
+  double mean = NAN, std = NAN;
+  std::size_t n = 0;
+};
+
+MeanStd mean_std(const std::vector<double>& xs) {
+  MeanStd m;
+  m.n = xs.size();
+  if (xs.empty()) return m;
+  double sum = 0;
+  for (double x : xs) sum += x;
+  m.mean = sum / static_cast<double>(xs.size());
+  if (xs.size() > 1) {
+    double sq = 0;
+    for (double x : xs) sq += (x - m.mean) * (x - m.mean);
+    m.std = std::sqrt(sq / static_cast<double>(xs.size() - 1));  // sample standard deviation
+  }
+  return m;
+}
+
+const RunStatus kStatuses[] = {RunStatus::Completed, RunStatus::Diverged, RunStatus::Failed, RunStatus::Interrupted};
+
+void write_tables(const RunFolder& folder, const config::Experiment& experiment, const std::vector<CellStats>& cells) {
+  std::set<std::string> metric_names;
+  for (const auto& c : cells)
+    for (const auto& [name, _] : c.finals) metric_names.insert(name);
+
+  std::vector<std::string> header{"cell"};
+  for (const auto& axis : experiment.sweep.grid) header.push_back(axis.first);
+  header.push_back("runs");
+  for (RunStatus s : kStatuses) header.push_back(to_string(s));
+  for (const auto& m : metric_names) {
+    header.push_back(m + "_mean");
+    header.push_back(m + "_std");
+    header.push_back(m + "_n");
+  }
+  MetricsTable csv(header);
+  std::string md = fmt::format("# Sweep {}\n\n{} grid cell(s); mean ± sample std (n) over the completed seeds.\n\n",
+                               experiment.name, cells.size());
+  std::vector<std::string> md_header{"cell"};
+  for (const auto& axis : experiment.sweep.grid) md_header.push_back(axis.first);
+  md_header.push_back("runs");
+  md_header.push_back("status");
+  for (const auto& m : metric_names) md_header.push_back(m);
+  md += fmt::format("| {} |\n|{}\n", fmt::join(md_header, " | "), [&] {
+    std::string s;
+    for (std::size_t i = 0; i < md_header.size(); ++i) s += "---|";
+    return s;
+  }());
+
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const CellStats& c = cells[i];
+    std::vector<MetricsTable::Cell> row{static_cast<double>(i + 1)};
+    std::vector<std::string> md_row{std::to_string(i + 1)};
+    for (const auto& v : c.values) {
+      row.emplace_back(v);
+      md_row.push_back(v);
+    }
+    row.emplace_back(static_cast<double>(c.runs));
+    md_row.push_back(std::to_string(c.runs));
+    std::vector<std::string> status_parts;
+    for (RunStatus s : kStatuses) {
+      const auto it = c.statuses.find(s);
+      const std::size_t count = it == c.statuses.end() ? 0 : it->second;
+      row.emplace_back(static_cast<double>(count));
+      if (count) status_parts.push_back(fmt::format("{} {}", count, to_string(s)));
+    }
+    md_row.push_back(fmt::format("{}", fmt::join(status_parts, ", ")));
+    for (const auto& m : metric_names) {
+      const auto it = c.finals.find(m);
+      const MeanStd ms = it == c.finals.end() ? MeanStd{} : mean_std(it->second);
+      row.emplace_back(ms.mean);
+      row.emplace_back(ms.std);
+      row.emplace_back(static_cast<double>(ms.n));
+      if (ms.n == 0) md_row.push_back("");
+      else if (ms.n == 1) md_row.push_back(fmt::format("{:.6g} (1)", ms.mean));
+      else md_row.push_back(fmt::format("{:.6g} ± {:.3g} ({})", ms.mean, ms.std, ms.n));
+    }
+    csv.append(std::move(row));
+    md += fmt::format("| {} |\n", fmt::join(md_row, " | "));
+  }
+  csv.write(folder, "sweep.csv");
+  folder.write_file_atomic("sweep.md", md);
+}
+
+}  // namespace
+
+std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
+                                      const std::string& parent, const RunOptions& options) {
+  const std::vector<SweepPoint> points = sweep_points(experiment);
+  std::vector<config::Experiment> experiments;
+  experiments.reserve(points.size());
+  for (const SweepPoint& p : points) experiments.push_back(point_experiment(experiment, p));
+
+  const RunFolder folder(create_unique_folder(
+      parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
+  folder.write_file_atomic("config.yaml", config::to_yaml(experiment.resolved));
+  RunLog log;
+  log.open(folder.file("sweep.log"), false);
+  const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
+  log.info("sweep '{}': {} point(s), {} at a time", experiment.name, points.size(), std::min(jobs, points.size()));
+
+  std::vector<RunResult> results(points.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex console;
+  std::size_t finished = 0;
+  const std::atomic<bool>& interrupted = interrupt_flag();
+  auto worker = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= points.size()) return;
+      if (interrupted.load()) {
+        results[i].status = RunStatus::Interrupted;
+        results[i].message = "not started: the sweep was interrupted";
+        continue;
+      }
+      try {
+        results[i] = run_one(experiments[i], registry, folder.path(), points[i].name, false, interrupted);
+      } catch (const std::exception& error) {  // e.g. the folder could not be created
+        results[i].status = RunStatus::Failed;
+        results[i].message = error.what();
+      }
+      std::lock_guard<std::mutex> lock(console);
+      ++finished;
+      std::string metrics;
+      for (const auto& [name, value] : results[i].final_metrics)
+        if (name.rfind("test_", 0) == 0) metrics += fmt::format(" {}={:.4g}", name, value);
+      const std::string line = fmt::format("[{}/{}] {} {}{} ({:.1f} s){}", finished, points.size(),
+                                           to_string(results[i].status), points[i].name, metrics, results[i].seconds,
+                                           results[i].message.empty() ? "" : ": " + results[i].message);
+      log.info(line);
+      if (!options.quiet) fmt::print(stderr, "colearn: {}\n", line);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 0; t < std::min(jobs, points.size()); ++t) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+
+  std::vector<CellStats> cells;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SweepPoint& p = points[i];
+    if (p.cell >= cells.size()) {
+      cells.resize(p.cell + 1);
+      cells[p.cell].label = p.cell_label;
+      for (std::size_t k = 0; k < experiment.sweep.grid.size(); ++k) cells[p.cell].values.push_back(value_text(p.values[k].second));
+    }
+    CellStats& c = cells[p.cell];
+    ++c.runs;
+    ++c.statuses[results[i].status];
+    if (results[i].status == RunStatus::Completed)
+      for (const auto& [name, value] : results[i].final_metrics) c.finals[name].push_back(value);
+  }
+  write_tables(folder, experiment, cells);
+
+  bool any_failed = false, any_interrupted = false;
+  std::map<RunStatus, std::size_t> counts;
+  for (const RunResult& r : results) {
+    ++counts[r.status];
+    any_failed = any_failed || r.status == RunStatus::Failed;
+    any_interrupted = any_interrupted || r.status == RunStatus::Interrupted;
+  }
+  std::vector<std::string> count_text;
+  for (RunStatus s : kStatuses)
+    if (counts[s]) count_text.push_back(fmt::format("{} {}", counts[s], to_string(s)));
+  log.info("sweep finished: {}", fmt::join(count_text, ", "));
+  if (!options.quiet) fmt::print(stderr, "colearn: sweep finished: {}\n", fmt::join(count_text, ", "));
+  return {folder.path(), any_interrupted ? 130 : any_failed ? 1 : 0};
+}
+
+}  // namespace colearn::host::run
