@@ -1,0 +1,296 @@
+// Backpropagation SGD over a fully connected net, templated on the scalar type.
+// Every buffer a step writes is allocated in the constructor; step() is Eigen
+// matrix-vector products and rank-1 updates into them, one vector-wise activation call
+// per layer and direction, and no copy of a weight matrix.
+#include "sgd_network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <ostream>
+#include <random>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "colearn/activation.hpp"
+#include "colearn/error.hpp"
+
+namespace colearn::sgd {
+namespace {
+
+/// Uniform in [0, 1) from the top 53 bits of one 64-bit draw: the same numbers on every
+/// platform, unlike std::uniform_real_distribution whose algorithm the standard leaves open.
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+/// Half-width r of the initial U(-r, r) weights of a (fan_out x fan_in) layer.
+double init_radius(Init init, Eigen::Index fan_in, Eigen::Index fan_out) {
+  switch (init) {
+    case Init::GlorotSigmoid: return 4.0 * std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));
+    case Init::Glorot: return std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));
+    case Init::UniformFanIn: return 1.0 / std::sqrt(static_cast<double>(fan_in));
+  }
+  return 0.0;
+}
+
+/// Stable binary cross-entropy of a logistic output from its pre-activation z:
+/// -y log s(z) - (1-y) log(1 - s(z)) = softplus(z) - y z, softplus(z) = max(z,0) + log1p(e^-|z|).
+double cross_entropy_from_logit(double z, double y) {
+  return std::max(z, 0.0) + std::log1p(std::exp(-std::abs(z))) - y * z;
+}
+
+template <class Scalar>
+class DenseNetwork final : public Network {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+  DenseNetwork(const SgdSpec& spec, const ProblemShape& shape, std::uint64_t seed);
+
+  StepStatus step(const TrainingSample& sample, StepRecord& record) override;
+  void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) override;
+  void flush_batch() override;
+  void save(std::ostream& out) const override;
+
+ private:
+  /// Layer l's weights and every buffer its forward, backward and update write.
+  struct Layer {
+    Matrix weight;          // W_l (n_l x n_{l-1})
+    Vector bias;            // b_l (n_l), size 0 without biases
+    Vector pre_activation;  // z_l
+    Vector activation;      // a_l = phi_l(z_l)
+    Vector slope;           // phi_l'(z_l)
+    Vector delta;           // dl/dz_l
+    Vector scaled_delta;    // -lr delta_l, the left factor of the per-sample rank-1 update
+    Matrix weight_gradient;  // sum of dl/dW_l over the pending batch (accumulating path only)
+    Vector bias_gradient;
+    Matrix weight_velocity;  // momentum buffers (momentum > 0 only)
+    Vector bias_velocity;
+    const Activation* phi = nullptr;
+  };
+
+  const Vector& layer_input(std::size_t l) const { return l == 0 ? input_ : layers_[l - 1].activation; }
+  void check_sizes(const TrainingSample& sample) const;
+  void forward();
+  void apply_accumulated(Scalar samples);
+
+  SgdSpec spec_;
+  ProblemShape shape_;
+  /// Fast path: plain per-sample SGD updates W in place by a rank-1 product; otherwise
+  /// gradients are accumulated and applied by apply_accumulated().
+  bool direct_update_;
+  std::vector<Layer> layers_;
+  Vector input_;   // a_0 = x in Scalar
+  Vector target_;  // y in Scalar
+  std::int64_t pending_ = 0;  // samples accumulated since the last update
+};
+
+template <class Scalar>
+DenseNetwork<Scalar>::DenseNetwork(const SgdSpec& spec, const ProblemShape& shape, std::uint64_t seed)
+    : spec_(spec),
+      shape_(shape),
+      direct_update_(spec.batch_size == 1 && spec.momentum == 0.0 && spec.weight_decay == 0.0) {
+  std::vector<Eigen::Index> widths;
+  widths.push_back(shape.input_dim);
+  widths.insert(widths.end(), spec.hidden.begin(), spec.hidden.end());
+  widths.push_back(shape.target_dim);
+
+  input_.setZero(shape.input_dim);
+  target_.setZero(shape.target_dim);
+  std::mt19937_64 rng(seed);
+  layers_.resize(widths.size() - 1);
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    Layer& layer = layers_[l];
+    const Eigen::Index fan_in = widths[l], fan_out = widths[l + 1];
+    layer.phi = l + 1 < layers_.size() ? spec.hidden_activations[l].get() : spec.output_activation.get();
+    layer.weight.resize(fan_out, fan_in);
+    // Drawn row by row (row i = unit i's incoming weights), then the bias: a documented
+    // order, independent of the storage order.
+    const double radius = init_radius(spec.init, fan_in, fan_out);
+    for (Eigen::Index i = 0; i < fan_out; ++i)
+      for (Eigen::Index j = 0; j < fan_in; ++j)
+        layer.weight(i, j) = static_cast<Scalar>(radius * (2.0 * uniform01(rng) - 1.0));
+    if (spec.bias) {
+      layer.bias.setZero(fan_out);
+      if (spec.init == Init::UniformFanIn)
+        for (Eigen::Index i = 0; i < fan_out; ++i)
+          layer.bias(i) = static_cast<Scalar>(radius * (2.0 * uniform01(rng) - 1.0));
+    }
+    layer.pre_activation.setZero(fan_out);
+    layer.activation.setZero(fan_out);
+    layer.slope.setZero(fan_out);
+    layer.delta.setZero(fan_out);
+    layer.scaled_delta.setZero(fan_out);
+    if (!direct_update_) {
+      layer.weight_gradient.setZero(fan_out, fan_in);
+      if (spec.bias) layer.bias_gradient.setZero(fan_out);
+    }
+    if (spec.momentum > 0.0) {
+      layer.weight_velocity.setZero(fan_out, fan_in);
+      if (spec.bias) layer.bias_velocity.setZero(fan_out);
+    }
+  }
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::check_sizes(const TrainingSample& sample) const {
+  if (sample.input.size() != shape_.input_dim)
+    throw Error(fmt::format("sgd: wrong input size: expected {}, got {} (the learner was set up for {} inputs)",
+                            shape_.input_dim, sample.input.size(), shape_.input_dim));
+  if (sample.target.size() != shape_.target_dim)
+    throw Error(fmt::format("sgd: wrong target size: expected {}, got {}", shape_.target_dim, sample.target.size()));
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::forward() {
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    Layer& layer = layers_[l];
+    layer.pre_activation.noalias() = layer.weight * layer_input(l);
+    if (spec_.bias) layer.pre_activation += layer.bias;
+    layer.phi->value(layer.pre_activation, layer.activation);
+  }
+}
+
+template <class Scalar>
+StepStatus DenseNetwork<Scalar>::step(const TrainingSample& sample, StepRecord& record) {
+  check_sizes(sample);
+  input_ = sample.input.template cast<Scalar>();
+  target_ = sample.target.template cast<Scalar>();
+  forward();
+
+  Layer& output = layers_.back();
+  double loss = 0.0;
+  if (spec_.loss == Loss::CrossEntropy) {
+    for (Eigen::Index i = 0; i < output.pre_activation.size(); ++i)
+      loss += cross_entropy_from_logit(static_cast<double>(output.pre_activation(i)), static_cast<double>(target_(i)));
+    output.delta = output.activation - target_;  // no phi' factor: it cancels in the logistic gradient
+  } else {
+    output.delta = output.activation - target_;
+    loss = 0.5 * static_cast<double>(output.delta.squaredNorm());
+    output.phi->derivative(output.pre_activation, output.activation, output.slope);
+    output.delta.array() *= output.slope.array();
+  }
+  record.loss = loss;
+  if (!std::isfinite(loss)) {
+    record.grad_norm = std::numeric_limits<double>::quiet_NaN();
+    return StepStatus::NonFinite;
+  }
+
+  // Backward with the step-k weights: every delta is computed before any W changes.
+  for (std::size_t l = layers_.size() - 1; l > 0; --l) {
+    Layer& below = layers_[l - 1];
+    below.delta.noalias() = layers_[l].weight.transpose() * layers_[l].delta;
+    below.phi->derivative(below.pre_activation, below.activation, below.slope);
+    below.delta.array() *= below.slope.array();
+  }
+
+  // ||delta a^T||_F = ||delta|| ||a||: the rank-1 gradient's norm without forming it.
+  double squared_norm = 0.0;
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const double input_sq = static_cast<double>(layer_input(l).squaredNorm()) + (spec_.bias ? 1.0 : 0.0);
+    squared_norm += static_cast<double>(layers_[l].delta.squaredNorm()) * input_sq;
+  }
+  record.grad_norm = std::sqrt(squared_norm);
+  if (!std::isfinite(record.grad_norm)) return StepStatus::NonFinite;
+
+  if (direct_update_) {
+    const Scalar step_size = static_cast<Scalar>(spec_.learning_rate);
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      Layer& layer = layers_[l];
+      layer.scaled_delta = -step_size * layer.delta;
+      layer.weight.noalias() += layer.scaled_delta * layer_input(l).transpose();
+      if (spec_.bias) layer.bias += layer.scaled_delta;
+    }
+  } else {
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      Layer& layer = layers_[l];
+      layer.weight_gradient.noalias() += layer.delta * layer_input(l).transpose();
+      if (spec_.bias) layer.bias_gradient += layer.delta;
+    }
+    if (++pending_ == spec_.batch_size) apply_accumulated(static_cast<Scalar>(pending_));
+  }
+  return StepStatus::Ok;
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::apply_accumulated(Scalar samples) {
+  const Scalar step_size = static_cast<Scalar>(spec_.learning_rate);
+  const Scalar decay = static_cast<Scalar>(spec_.weight_decay);
+  const Scalar momentum = static_cast<Scalar>(spec_.momentum);
+  const Scalar inverse_samples = Scalar(1) / samples;
+  for (Layer& layer : layers_) {
+    // g = mean gradient (+ weight_decay w); v = momentum v + g; w -= lr v (PyTorch's SGD order).
+    layer.weight_gradient *= inverse_samples;
+    if (decay != Scalar(0)) layer.weight_gradient += decay * layer.weight;
+    if (momentum != Scalar(0)) {
+      layer.weight_velocity = momentum * layer.weight_velocity + layer.weight_gradient;
+      layer.weight -= step_size * layer.weight_velocity;
+    } else {
+      layer.weight -= step_size * layer.weight_gradient;
+    }
+    layer.weight_gradient.setZero();
+    if (spec_.bias) {
+      layer.bias_gradient *= inverse_samples;
+      if (decay != Scalar(0)) layer.bias_gradient += decay * layer.bias;
+      if (momentum != Scalar(0)) {
+        layer.bias_velocity = momentum * layer.bias_velocity + layer.bias_gradient;
+        layer.bias -= step_size * layer.bias_velocity;
+      } else {
+        layer.bias -= step_size * layer.bias_gradient;
+      }
+      layer.bias_gradient.setZero();
+    }
+  }
+  pending_ = 0;
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::flush_batch() {
+  if (pending_ > 0) apply_accumulated(static_cast<Scalar>(pending_));
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::predict(const Eigen::Ref<const Eigen::VectorXd>& input,
+                                   Eigen::Ref<Eigen::VectorXd> output) {
+  if (input.size() != shape_.input_dim)
+    throw Error(fmt::format("sgd: wrong input size: expected {}, got {}", shape_.input_dim, input.size()));
+  if (output.size() != shape_.target_dim)
+    throw Error(fmt::format("sgd: wrong output size: expected {}, got {}", shape_.target_dim, output.size()));
+  input_ = input.template cast<Scalar>();
+  forward();
+  output = layers_.back().activation.template cast<double>();
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::save(std::ostream& out) const {
+  const auto old_precision = out.precision(std::numeric_limits<Scalar>::max_digits10);
+  out << "# colearn sgd weights. Layer l: z_l = W_l a_{l-1} + b_l, a_l = phi_l(z_l); a_0 is the input.\n"
+      << "# W rows follow (one row per output unit), then b on one line.\n"
+      << "format colearn-sgd-weights 1\n"
+      << "precision " << to_string(spec_.precision) << "\n"
+      << "loss " << to_string(spec_.loss) << "\n"
+      << "layers " << layers_.size() << "\n";
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& layer = layers_[l];
+    out << "layer " << (l + 1) << " in " << layer.weight.cols() << " out " << layer.weight.rows() << " activation "
+        << layer.phi->describe() << " bias " << (spec_.bias ? 1 : 0) << "\n";
+    out << "W " << layer.weight.rows() << " " << layer.weight.cols() << "\n";
+    for (Eigen::Index i = 0; i < layer.weight.rows(); ++i) {
+      for (Eigen::Index j = 0; j < layer.weight.cols(); ++j) out << (j ? " " : "") << layer.weight(i, j);
+      out << "\n";
+    }
+    out << "b " << layer.bias.size() << "\n";
+    for (Eigen::Index i = 0; i < layer.bias.size(); ++i) out << (i ? " " : "") << layer.bias(i);
+    out << "\n";
+  }
+  out.precision(old_precision);
+}
+
+}  // namespace
+
+std::unique_ptr<Network> make_network(const SgdSpec& spec, const ProblemShape& shape, std::uint64_t seed) {
+  if (spec.precision == Precision::Double) return std::make_unique<DenseNetwork<double>>(spec, shape, seed);
+  return std::make_unique<DenseNetwork<float>>(spec, shape, seed);
+}
+
+}  // namespace colearn::sgd
