@@ -125,6 +125,11 @@ Attempt try_open(const std::string& path) {
   return a;
 }
 
+/// "an activation", "a dataset": for messages.
+std::string with_article(PluginKind kind) {
+  return std::string(kind == PluginKind::Activation ? "an " : "a ") + to_string(kind);
+}
+
 std::string join(const std::vector<std::string>& items) {
   std::string out;
   for (const auto& item : items) {
@@ -235,8 +240,8 @@ std::vector<std::string> PluginRegistry::names(PluginKind kind) const {
 void* PluginRegistry::create_raw(const PluginRecord& record, PluginKind kind, const Params& params,
                                  const HostContext& context) const {
   if (record.kind != kind)
-    throw Error(fmt::format("plugin '{}' ({}) is a {} plugin, not a {} plugin", record.name, record.path,
-                            to_string(record.kind), to_string(kind)));
+    throw Error(fmt::format("plugin '{}' ({}) is {} plugin, not {} plugin", record.name, record.path,
+                            with_article(record.kind), with_article(kind)));
   if (record.info == nullptr || !record.library)
     throw Error(fmt::format("plugin '{}' ({}) has no loaded library; records come from PluginRegistry::scan/load",
                             record.name, record.path));

@@ -1,0 +1,38 @@
+# Loader tests: a good fixture plugin and deliberately broken ones, one per refusal the
+# handshake makes (registry.cpp). They are built into their own folder, never into the
+# real plugin folder, so `colearn plugins` and the install never see them.
+set(COLEARN_FIXTURE_PLUGIN_DIR ${PROJECT_BINARY_DIR}/tests/fixture_plugins)
+
+# colearn_add_fixture_plugin(<file stem> SOURCE <file> [DEFINITIONS <defs...>])
+# -fno-gnu-unique: a library with STB_GNU_UNIQUE symbols can never be unloaded, and the
+# lifetime test must see the unload happen.
+function(colearn_add_fixture_plugin stem)
+  cmake_parse_arguments(ARG "" "SOURCE" "DEFINITIONS" ${ARGN})
+  set(target colearn_fixture_${stem})
+  add_library(${target} MODULE ${ARG_SOURCE})
+  target_link_libraries(${target} PRIVATE colearn_sdk)
+  target_compile_definitions(${target} PRIVATE ${ARG_DEFINITIONS})
+  target_compile_options(${target} PRIVATE -fno-gnu-unique)
+  set_target_properties(${target} PROPERTIES
+    PREFIX "lib" OUTPUT_NAME fixture_${stem}
+    LIBRARY_OUTPUT_DIRECTORY ${COLEARN_FIXTURE_PLUGIN_DIR}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  set_property(GLOBAL APPEND PROPERTY COLEARN_FIXTURE_TARGETS ${target})
+endfunction()
+
+colearn_add_fixture_plugin(good SOURCE fixtures/good_activation.cpp DEFINITIONS FIXTURE_NAME="fixture_good")
+# Same kind and name as `good`; sorts after it, so it is the one refused as a duplicate.
+colearn_add_fixture_plugin(good_duplicate SOURCE fixtures/good_activation.cpp DEFINITIONS FIXTURE_NAME="fixture_good")
+colearn_add_fixture_plugin(wrong_api SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_API)
+colearn_add_fixture_plugin(wrong_size SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_SIZE)
+colearn_add_fixture_plugin(wrong_abi SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_ABI)
+colearn_add_fixture_plugin(wrong_kind SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_KIND)
+colearn_add_fixture_plugin(empty_name SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_EMPTY_NAME)
+colearn_add_fixture_plugin(throwing_specs SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_THROWING_SPECS)
+colearn_add_fixture_plugin(no_entry SOURCE fixtures/no_entry.cpp)
+colearn_add_fixture_plugin(unresolved_symbol SOURCE fixtures/unresolved_symbol.cpp)
+
+colearn_add_test(test_plugin_loader SOURCES test_registry.cpp test_listing.cpp)
+target_compile_definitions(test_plugin_loader PRIVATE COLEARN_FIXTURE_PLUGIN_DIR="${COLEARN_FIXTURE_PLUGIN_DIR}")
+get_property(fixture_targets GLOBAL PROPERTY COLEARN_FIXTURE_TARGETS)
+add_dependencies(test_plugin_loader ${fixture_targets})
