@@ -422,9 +422,10 @@ Sweep read_sweep(const Node& node, const Node& root) {
         throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its own settings");
       if (!root.find_path(key)) {
         std::string prefix;
-        const std::vector<std::string> nearby = sibling_keys(root, key, &prefix);
-        std::string hint = did_you_mean(key, nearby);
-        if (hint.empty() && key == "seed") hint = "; use sweep.seeds to repeat over seeds";
+        std::vector<std::string> nearby = sibling_keys(root, key, &prefix);
+        nearby.erase(std::remove(nearby.begin(), nearby.end(), "sweep"), nearby.end());
+        const std::string hint =
+            key == "seed" ? "; use sweep.seeds to repeat over seeds" : did_you_mean(key, nearby);
         throw LocatedError(key_at,
                            fmt::format("sweep.grid: '{}' is not a key of the composed config{} (only keys written "
                                        "in the config can be swept: write it with its default value first)",
