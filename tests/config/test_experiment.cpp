@@ -245,3 +245,20 @@ TEST_CASE("experiment: sweep grid keys must exist in the composed config", "[con
                                    {"learner.params.l0=0.01"});
   CHECK(ok.sweep.grid.size() == 1);
 }
+
+TEST_CASE("experiment: the repository's experiment files pass the host's validation", "[config][experiment]") {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(COLEARN_TEST_SOURCE_DIR) / "experiments";
+  std::size_t checked = 0;
+  if (fs::is_directory(root)) {
+    for (const auto& entry : fs::recursive_directory_iterator(root)) {
+      const fs::path& path = entry.path();
+      if (path.extension() != ".yaml") continue;
+      if (path.lexically_relative(root).begin()->string() == "conf") continue;  // group options, not experiments
+      INFO(path.string());
+      CHECK_NOTHROW(parse_experiment(compose(path.string(), {}), path.string()));
+      ++checked;
+    }
+  }
+  if (checked == 0) WARN("no experiment files under " << root.string());
+}

@@ -187,3 +187,42 @@ unicode: "π ≈ 3.14"
   changed.find("seed")->scalar = "8";
   CHECK(changed != original);
 }
+
+TEST_CASE("odd YAML never crashes: it loads or gives a located error", "[config][node]") {
+  const std::string deep = std::string(300, '[') + std::string(300, ']');
+  const std::vector<std::string> inputs = {
+      "a: &x {b: 1}\nc: *x\n",           // anchors and aliases are expanded
+      "a: *nowhere\n",                    // unknown alias
+      "<<: {a: 1}\n",                     // merge keys are plain keys here
+      "? [complex, key]\n: 1\n",          // non-scalar key
+      "a: !!int 5\n",                     // explicit tag
+      "a:\n\tb: 1\n",                     // tab indentation
+      "[",
+      "{",
+      "a: \"unterminated\n",
+      "a: 'it''s'\n",
+      "\xEF\xBB\xBF" "a: 1\n",            // UTF-8 byte order mark
+      std::string("a: 1\0b: 2\n", 10),    // NUL byte
+      "- - - - -\n",
+      ": :\n",
+      "a: [1, {b: [2, {c: 3}]}]\n",
+      deep,
+      "",
+      "# only a comment\n",
+      "---\n...\n",
+  };
+  for (const std::string& text : inputs) {
+    INFO("input: " << text.substr(0, 40));
+    try {
+      const Node root = load_yaml_string(text, "odd.yaml");
+      // What loads can be rendered and reloaded to the same tree.
+      CHECK(load_yaml_string(to_yaml(root), "again.yaml") == root);
+    } catch (const LocatedError& e) {
+      CHECK_THAT(e.what(), Catch::StartsWith("odd.yaml:"));
+    }
+  }
+  const Node aliased = load_yaml_string("a: &x {b: 1}\nc: *x\n", "t.yaml");
+  CHECK(aliased.find_path("c.b")->as_int() == 1);
+  CHECK(located_error([] { load_yaml_string("? [complex, key]\n: 1\n", "t.yaml"); }).message() ==
+        "expected a plain key (a name), got a list or map as a key");
+}
