@@ -52,8 +52,9 @@ TEST_CASE("fd: scalar gradients, by value and in place", "[support][fd]") {
   Eigen::MatrixXd weights(2, 3);
   weights << 0.1, -0.4, 0.9, 1.2, 0.0, -0.7;
   const Eigen::MatrixXd before = weights;
-  Eigen::Vector3d v(0.5, -1.0, 2.0);
-  Eigen::Vector2d t(0.3, -0.2);
+  Eigen::VectorXd v(3), t(2);
+  v << 0.5, -1.0, 2.0;
+  t << 0.3, -0.2;
   auto loss = [&] { return (weights * v - t).squaredNorm(); };
   const Eigen::MatrixXd gradient = 2.0 * (weights * v - t) * v.transpose();
   Eigen::Map<Eigen::VectorXd> flat(weights.data(), weights.size());
