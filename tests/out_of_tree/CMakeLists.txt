@@ -1,0 +1,8 @@
+# The installed SDK end to end: install this build to a scratch prefix, build the example
+# plugin project against it with find_package(colearn), and check that the installed
+# `colearn plugins` finds it through COLEARN_PLUGIN_PATH. Needs a complete build (the
+# install copies every target), so it runs after `cmake --build`, as ctest does.
+add_test(NAME out_of_tree_plugin
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_out_of_tree.sh ${PROJECT_BINARY_DIR}
+                 ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_COMMAND} ${PROJECT_SOURCE_DIR})
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 300)

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR
+# Installs BUILD_DIR to a scratch prefix, builds example_plugin/ against the installed
+# package, and checks the installed colearn against it. Every step says what it checks;
+# the first failure stops the script with a message and exit status 1.
+set -euo pipefail
+build=$1 here=$2 cmake=$3 source=$4
+work=$build/tests/out_of_tree_work
+prefix=$work/prefix
+rm -rf "$work"
+mkdir -p "$work"
+
+fail() { echo "out_of_tree: FAILED: $*" >&2; exit 1; }
+step() { echo "out_of_tree: $*"; }
+
+# The installed tree must stand alone: no library path, no extra plugin folders.
+unset LD_LIBRARY_PATH COLEARN_PLUGIN_PATH
+
+step "installing $build to $prefix"
+"$cmake" --install "$build" --prefix "$prefix" > "$work/install.log" 2>&1 || { cat "$work/install.log"; fail "cmake --install"; }
+colearn=$prefix/bin/colearn
+[[ -x $colearn ]] || fail "no $colearn after install"
+for f in include/colearn/plugin.hpp include/colearn/params.hpp lib/cmake/colearn/colearnConfig.cmake \
+         lib/cmake/colearn/colearnTargets.cmake lib/cmake/colearn/ColearnPlugin.cmake; do
+  [[ -f $prefix/$f ]] || fail "$f is not installed"
+done
+ls "$prefix"/lib/libcolearn_sdk.so* > /dev/null 2>&1 || fail "libcolearn_sdk is not installed in $prefix/lib"
+
+step "checking the installed binaries resolve their libraries inside $prefix"
+shopt -s nullglob
+installed_plugins=("$prefix"/lib/colearn/plugins/*.so)
+for binary in "$colearn" "${installed_plugins[@]}"; do
+  deps=$(ldd "$binary")
+  if grep -q "not found" <<< "$deps"; then fail "$binary has unresolved libraries:"$'\n'"$deps"; fi
+  sdk=$(awk '/libcolearn_sdk/ {print $3}' <<< "$deps")
+  if [[ -n $sdk && $(realpath "$sdk") != "$(realpath "$prefix")"/lib/* ]]; then
+    fail "$binary takes libcolearn_sdk from outside the prefix: $sdk"
+  fi
+done
+
+step "checking the installed colearn lists its own plugins and refuses none"
+listing=$("$colearn" plugins) || fail "colearn plugins exited with $?"
+for plugin in "${installed_plugins[@]}"; do
+  grep -qF "library: $plugin" <<< "$listing" || fail "installed plugin $plugin is not listed:"$'\n'"$listing"
+done
+if grep -q "refused libraries" <<< "$listing"; then fail "the installed colearn refused libraries:"$'\n'"$listing"; fi
+if grep -q "softsign" <<< "$listing"; then fail "softsign is listed before it was built"; fi
+
+step "building $here/example_plugin against the installed package"
+"$cmake" -S "$here/example_plugin" -B "$work/example" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+  > "$work/example-configure.log" 2>&1 || { cat "$work/example-configure.log"; fail "configuring the example"; }
+grep -q "^colearn_DIR:PATH=$prefix/lib/cmake/colearn$" "$work/example/CMakeCache.txt" ||
+  fail "find_package(colearn) did not use the installed package: $(grep colearn_DIR "$work/example/CMakeCache.txt")"
+"$cmake" --build "$work/example" -j2 > "$work/example-build.log" 2>&1 || { cat "$work/example-build.log"; fail "building the example"; }
+softsign=$work/example/libcolearn_activation_softsign.so
+[[ -f $softsign ]] || fail "the example did not produce $softsign"
+"$work/example/test_softsign" || fail "the example's own test"
+
+step "checking the installed colearn finds softsign through COLEARN_PLUGIN_PATH"
+listing=$(COLEARN_PLUGIN_PATH=$work/example "$colearn" plugins) || fail "colearn plugins exited with $?"
+grep -q "^activation softsign 1.0.0: " <<< "$listing" || fail "softsign is not listed:"$'\n'"$listing"
+grep -qF "library: $softsign" <<< "$listing" || fail "softsign is listed from the wrong library:"$'\n'"$listing"
+if grep -q "refused libraries" <<< "$listing"; then fail "libraries were refused:"$'\n'"$listing"; fi
+json=$(COLEARN_PLUGIN_PATH=/nonexistent:$work/example "$colearn" plugins --json) || fail "colearn plugins --json exited with $?"
+grep -q '"softsign"' <<< "$json" || fail "softsign is not in the JSON listing:"$'\n'"$json"
+
+step "checking an experiment's plugin_path: key finds softsign"
+experiment=$work/softsign.yaml
+sed "s|@PLUGIN_DIR@|$work/example|" "$here/softsign_experiment.yaml.in" > "$experiment"
+# The experiment's dataset and learner are in-tree; its activation is only on plugin_path.
+COLEARN_DATA_DIR=$source/data "$colearn" validate "$experiment" ||
+  fail "colearn validate $experiment (plugin_path: $work/example) did not accept softsign"
+sed '/^plugin_path:/,/^  -/d' "$experiment" > "$work/no_plugin_path.yaml"
+if out=$(COLEARN_DATA_DIR=$source/data "$colearn" validate "$work/no_plugin_path.yaml" 2>&1); then
+  fail "without plugin_path the experiment should not validate, but it did: $out"
+fi
+grep -q "softsign" <<< "$out" || fail "without plugin_path the error should name softsign: $out"
+
+step "ok"
