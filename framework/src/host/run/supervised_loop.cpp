@@ -35,9 +35,6 @@ void check_schedule_phases(const Learner& learner, const std::vector<config::Pha
     if (std::find(accepted.begin(), accepted.end(), phase.phase) == accepted.end())
       throw config::LocatedError(phase.where, fmt::format("schedule phase '{}' is not a phase of this learner; it accepts: {}",
                                                           phase.phase, fmt::join(accepted, ", ")));
-    if (phase.epochs < 1)
-      throw config::LocatedError(phase.where, fmt::format("schedule phase '{}': expected epochs >= 1, got {}",
-                                                          phase.phase, phase.epochs));
   }
 }
 
@@ -100,6 +97,7 @@ void record_results(const MetricsTable& table, const Layout& layout, std::ptrdif
       last_evaluated_row >= 0 ? static_cast<std::size_t>(last_evaluated_row) : table.size() - 1;
   const auto& columns = table.columns();
   for (std::size_t c = 1; c < layout.timing; ++c) {  // skip "phase" (text) and the timing columns
+    if (columns[c] == "phase_epoch") continue;
     const double v = table.number(final_row, c);
     if (std::isfinite(v)) summary.final_metrics[prefix + columns[c]] = v;
   }
@@ -191,6 +189,7 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
   std::ptrdiff_t last_evaluated_row = -1;
   for (const config::Phase& phase : plan.phases) {
     if (outcome.status != RunStatus::Completed) break;
+    if (phase.epochs <= 0) continue;  // a phase switched off (e.g. by an override)
     learner.begin_phase(phase.phase);
     ctx.log.info("phase {}: {} epoch(s)", phase.phase, phase.epochs);
     PhaseTiming& timing = ctx.summary.phase_timings[plan.summary_prefix + phase.phase];

@@ -51,7 +51,7 @@ struct TrainingOutcome {
 /// ProblemShape from a dataset's info (input, target and regressor sizes, classes).
 ProblemShape problem_shape(const DatasetInfo& info);
 
-/// Checks every phase of a schedule against learner.phases() (and epochs >= 1); throws
+/// Checks every phase of a schedule against learner.phases(); throws
 /// config::LocatedError at the phase listing the accepted ones.
 void check_schedule_phases(const Learner& learner, const std::vector<config::Phase>& phases);
 

@@ -1,0 +1,394 @@
+// The colearn binary end to end: run folders, determinism, sweeps with -j, interruption,
+// divergence, validation errors, report. Data: tiny IDX files written here (a learnable
+// two-class problem: the class decides which half of the image is bright).
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "host/run/plots.hpp"
+#include "test_plugins.hpp"
+
+extern char** environ;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kColearn = std::string(COLEARN_TEST_BUILD_DIR) + "/bin/colearn";
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void put_u32(std::string& out, std::uint32_t v) {
+  for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>((v >> shift) & 0xFF);
+}
+
+/// n images of 4x4 bytes and labels: label 0 bright top half, 1 bright bottom half, with
+/// deterministic noise so the classes overlap a little.
+void write_idx_pair(const colearn::test::TempDir& tmp, const std::string& stem, std::uint32_t n, std::uint32_t salt) {
+  std::string images, labels;
+  put_u32(images, 0x00000803);
+  put_u32(images, n);
+  put_u32(images, 4);
+  put_u32(images, 4);
+  put_u32(labels, 0x00000801);
+  put_u32(labels, n);
+  std::uint32_t state = 12345 + salt;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const int label = static_cast<int>((i * 7 + salt) % 2);
+    labels += static_cast<char>(label);
+    for (int p = 0; p < 16; ++p) {
+      state = state * 1103515245u + 12345u;
+      const int noise = static_cast<int>((state >> 16) % 120);
+      const bool bright = (p < 8) == (label == 0);
+      images += static_cast<char>(bright ? 135 + noise : noise);
+    }
+  }
+  tmp.write(stem + "-images", images);
+  tmp.write(stem + "-labels", labels);
+}
+
+struct Result {
+  int exit_code = -1;
+  std::string out, err;
+  /// Last non-empty line of stdout: the run folder.
+  std::string last_line() const {
+    std::istringstream lines(out);
+    std::string line, last;
+    while (std::getline(lines, line))
+      if (!line.empty()) last = line;
+    return last;
+  }
+};
+
+/// Starts colearn with args, stdout/stderr into files of `tmp`; returns the pid.
+pid_t start(const colearn::test::TempDir& tmp, const std::vector<std::string>& args, const std::string& tag) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, tmp.file(tag + ".out").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, tmp.file(tag + ".err").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> text{kColearn};
+  text.insert(text.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : text) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, kColearn.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  REQUIRE(rc == 0);
+  return pid;
+}
+
+Result finish(const colearn::test::TempDir& tmp, pid_t pid, const std::string& tag) {
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  Result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = read_file(tmp.file(tag + ".out"));
+  r.err = read_file(tmp.file(tag + ".err"));
+  return r;
+}
+
+Result colearn_cli(const colearn::test::TempDir& tmp, const std::vector<std::string>& args) {
+  static int counter = 0;
+  const std::string tag = "cmd" + std::to_string(++counter);
+  return finish(tmp, start(tmp, args, tag), tag);
+}
+
+/// A folder with the tiny dataset and an experiment using it.
+struct Project {
+  colearn::test::TempDir tmp;
+  std::string experiment;
+  std::string runs;
+
+  explicit Project(const std::string& extra = "", std::uint32_t train = 64, std::uint32_t test = 32) {
+    write_idx_pair(tmp, "train", train, 0);
+    write_idx_pair(tmp, "test", test, 1);
+    runs = tmp.file("runs");
+    experiment = write("exp.yaml", extra);
+  }
+
+  std::string write(const std::string& name, const std::string& extra) const {
+    std::string yaml = R"(name: tiny
+seed: 3
+dataset:
+  plugin: idx
+  params:
+    preset: custom
+    dir: .
+    train_images: train-images
+    train_labels: train-labels
+    test_images: test-images
+    test_labels: test-labels
+    num_classes: 2
+learner:
+  plugin: sgd
+  params:
+    hidden: [6]
+    learning_rate: 0.5
+schedule:
+  phases:
+    - {phase: train, epochs: 3}
+)";
+    yaml += extra;
+    return tmp.write(name, yaml);
+  }
+};
+
+nlohmann::json summary_of(const std::string& folder) { return nlohmann::json::parse(read_file(folder + "/summary.json")); }
+
+/// metrics.csv without the timing columns (the last two: epoch_seconds, samples_per_s).
+std::string without_timing(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line, out;
+  while (std::getline(lines, line)) {
+    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("colearn run writes a complete run folder and prints it last", "[cli][run]") {
+  Project p;
+  const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string folder = r.last_line();
+  CHECK(fs::path(folder).parent_path() == fs::path(p.runs));
+  CHECK_THAT(fs::path(folder).filename().string(), Catch::Matches("[0-9]{8}-[0-9]{6}-tiny"));
+  for (const char* f : {"config.yaml", "metrics.csv", "summary.json", "run.log"}) CHECK(fs::exists(folder + "/" + f));
+  const std::string csv = read_file(folder + "/metrics.csv");
+  CHECK(csv.rfind("phase,epoch,phase_epoch,samples,train_acc_output,test_acc_output,train_mse_output,test_mse_output,",
+                  0) == 0);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 4);  // header + 3 epochs
+  const auto s = summary_of(folder);
+  CHECK(s["status"] == "completed");
+  CHECK(s["seed"] == 3);
+  CHECK(s["experiment"]["name"] == "tiny");
+  CHECK(s["versions"]["plugins"]["learner"]["name"] == "sgd");
+  CHECK(s["versions"]["plugins"]["dataset"]["name"] == "idx");
+  CHECK(s["final"]["epochs_completed"] == 3);
+  CHECK(s["final"]["test_acc_output"].get<double>() > 0.8);  // the data are easy
+  CHECK(s["timings"]["phases"]["train"]["samples"] == 192);
+  CHECK(read_file(folder + "/config.yaml").find("learning_rate: 0.5") != std::string::npos);
+  CHECK(read_file(folder + "/run.log").find("finished: completed") != std::string::npos);
+  if (colearn::host::run::gnuplot_available()) {
+    CHECK(fs::file_size(folder + "/plots/accuracy.png") > 1000);
+    CHECK(fs::exists(folder + "/plots/errors.png"));
+  }
+  // Never overwrite: the same run again gets a new folder.
+  const Result again = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.last_line() != folder);
+}
+
+TEST_CASE("same seed gives identical metrics, another seed different ones", "[cli][determinism]") {
+  Project p;
+  auto metrics = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"run", p.experiment, "--out", p.runs, "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const Result r = colearn_cli(p.tmp, args);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return without_timing(read_file(r.last_line() + "/metrics.csv"));
+  };
+  const std::string a = metrics({}), b = metrics({}), c = metrics({"seed=4"});
+  CHECK(a == b);
+  CHECK(a != c);
+}
+
+TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sweep]") {
+  Project p(R"(sweep:
+  grid:
+    learner.params.learning_rate: [0.5, 0.05]
+  seeds: [1, 2]
+)");
+  auto sweep = [&](const std::string& jobs) {
+    const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "-j", jobs});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return r;
+  };
+  const Result one = sweep("1"), two = sweep("2");
+  const std::string folder = two.last_line();
+  CHECK_THAT(fs::path(folder).filename().string(), Catch::EndsWith("-tiny-sweep"));
+  for (const char* point : {"001-learner.params.learning_rate=0.5-seed=1", "002-learner.params.learning_rate=0.5-seed=2",
+                            "003-learner.params.learning_rate=0.05-seed=1",
+                            "004-learner.params.learning_rate=0.05-seed=2"}) {
+    INFO(point);
+    REQUIRE(fs::exists(folder + "/" + point + "/summary.json"));
+    CHECK(summary_of(folder + "/" + point)["status"] == "completed");
+    CHECK(without_timing(read_file(folder + "/" + point + "/metrics.csv")) ==
+          without_timing(read_file(one.last_line() + "/" + point + "/metrics.csv")));
+  }
+  CHECK(summary_of(folder + "/002-learner.params.learning_rate=0.5-seed=2")["seed"] == 2);
+  // The point's config has its values and no sweep section.
+  const std::string point_config = read_file(folder + "/003-learner.params.learning_rate=0.05-seed=1/config.yaml");
+  CHECK(point_config.find("learning_rate: 0.05") != std::string::npos);
+  CHECK(point_config.find("sweep") == std::string::npos);
+  const std::string csv = read_file(folder + "/sweep.csv");
+  CHECK(csv == read_file(one.last_line() + "/sweep.csv"));
+  CHECK(csv.rfind("cell,learner.params.learning_rate,runs,completed,diverged,failed,interrupted,", 0) == 0);
+  CHECK(csv.find("test_acc_output_mean,test_acc_output_std,test_acc_output_n") != std::string::npos);
+  CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header + 2 grid cells
+  CHECK(read_file(folder + "/sweep.md").find("| 1 | 0.5 | 2 | 2 completed |") != std::string::npos);
+  // One console line per finished point.
+  CHECK(std::count(two.err.begin(), two.err.end(), '\n') == 5);
+
+  const Result report = colearn_cli(p.tmp, {"report", folder, "--format", "csv"});
+  INFO(report.err);
+  REQUIRE(report.exit_code == 0);
+  CHECK(report.out.rfind("run,experiment,seed,status,", 0) == 0);
+  CHECK(std::count(report.out.begin(), report.out.end(), '\n') == 5);
+}
+
+TEST_CASE("SIGINT finishes the sample, writes everything as interrupted and exits 130", "[cli][interrupt]") {
+  Project p("", 2000, 50);
+  const pid_t pid =
+      start(p.tmp, {"run", p.experiment, "--out", p.runs, "schedule.phases=[{phase: train, epochs: 100000}]"}, "long");
+  // Wait until the first epoch is in metrics.csv, then interrupt.
+  bool started = false;
+  for (int i = 0; i < 600 && !started; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (!fs::exists(p.runs)) continue;
+    for (const auto& e : fs::directory_iterator(p.runs)) {
+      const std::string csv = read_file((e.path() / "metrics.csv").string());
+      started = started || std::count(csv.begin(), csv.end(), '\n') >= 2;
+    }
+  }
+  REQUIRE(started);
+  ::kill(pid, SIGINT);
+  const Result r = finish(p.tmp, pid, "long");
+  INFO(r.err);
+  CHECK(r.exit_code == 130);
+  const std::string folder = r.last_line();
+  const auto s = summary_of(folder);
+  CHECK(s["status"] == "interrupted");
+  CHECK_THAT(s["message"].get<std::string>(), Catch::Contains("interrupted in phase 'train'"));
+  const std::string csv = read_file(folder + "/metrics.csv");
+  CHECK(csv.back() == '\n');
+  CHECK(read_file(folder + "/run.log").find("finished: interrupted") != std::string::npos);
+  for (const auto& e : fs::directory_iterator(folder)) CHECK(e.path().string().find(".tmp-") == std::string::npos);
+}
+
+TEST_CASE("a huge learning rate diverges: status diverged, non-zero exit, message says where", "[cli][diverged]") {
+  Project p;
+  const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet",
+                                       "learner.params.learning_rate=1e30", "learner.params.loss=squared_error",
+                                       "learner.params.output_activation=identity"});
+  CHECK(r.exit_code == 1);
+  const auto s = summary_of(r.last_line());
+  CHECK(s["status"] == "diverged");
+  CHECK_THAT(s["message"].get<std::string>(), Catch::Contains("phase 'train'") && Catch::Contains("epoch 1"));
+  CHECK_THAT(r.err, Catch::Contains("colearn: error: diverged"));
+}
+
+TEST_CASE("validate: ok, unknown key, wrong type, unknown plugin", "[cli][validate]") {
+  Project p;
+  const Result ok = colearn_cli(p.tmp, {"validate", p.experiment});
+  INFO(ok.err);
+  CHECK(ok.exit_code == 0);
+  CHECK(ok.out == p.experiment + ": ok\n");
+  CHECK_FALSE(fs::exists(p.runs));  // nothing run, nothing written
+
+  const std::string unknown_key = p.write("unknown.yaml", "lerner: {plugin: sgd}\n");
+  const Result r1 = colearn_cli(p.tmp, {"validate", unknown_key});
+  CHECK(r1.exit_code == 2);
+  CHECK_THAT(r1.err, Catch::StartsWith("colearn: error: " + unknown_key + ":21:1:") && Catch::Contains("lerner"));
+
+  const std::string wrong_type = p.write("wrong.yaml", "");
+  const Result r2 = colearn_cli(p.tmp, {"validate", wrong_type, "learner.params.learning_rate=abc"});
+  CHECK(r2.exit_code == 2);
+  CHECK_THAT(r2.err, Catch::Contains("learning_rate") && Catch::Contains("abc"));
+  std::string bad_type_yaml = read_file(p.experiment);
+  bad_type_yaml.replace(bad_type_yaml.find("learning_rate: 0.5"), 18, "learning_rate: fast");
+  const std::string wrong_in_file = p.tmp.write("wrong2.yaml", bad_type_yaml);
+  const Result r3 = colearn_cli(p.tmp, {"validate", wrong_in_file});
+  CHECK(r3.exit_code == 2);
+  CHECK_THAT(r3.err, Catch::Contains(wrong_in_file + ":17:20") && Catch::Contains("learning_rate"));
+
+  const Result r4 = colearn_cli(p.tmp, {"validate", p.experiment, "learner.plugin=nosuch"});
+  CHECK(r4.exit_code == 2);
+  CHECK_THAT(r4.err, Catch::Contains("nosuch") && Catch::Contains("sgd"));
+
+  // run refuses the same before creating any folder.
+  const Result r5 = colearn_cli(p.tmp, {"run", wrong_in_file, "--out", p.runs});
+  CHECK(r5.exit_code == 2);
+  CHECK_FALSE(fs::exists(p.runs));
+}
+
+TEST_CASE("help, --version, usage errors and report errors", "[cli]") {
+  colearn::test::TempDir tmp;
+  const Result help = colearn_cli(tmp, {"help"});
+  CHECK(help.exit_code == 0);
+  for (const char* c : {"run FILE", "validate FILE", "plugins", "report PATH"}) CHECK_THAT(help.out, Catch::Contains(c));
+  const Result version = colearn_cli(tmp, {"--version"});
+  CHECK(version.exit_code == 0);
+  CHECK_THAT(version.out, Catch::StartsWith("colearn 0.1.0"));
+  const Result none = colearn_cli(tmp, {});
+  CHECK(none.exit_code == 2);
+  const Result unknown = colearn_cli(tmp, {"frobnicate"});
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.err, Catch::Contains("unknown command 'frobnicate'"));
+  const Result bad_jobs = colearn_cli(tmp, {"run", "x.yaml", "-j", "zero"});
+  CHECK(bad_jobs.exit_code == 2);
+  CHECK_THAT(bad_jobs.err, Catch::Contains("-j"));
+  const Result missing = colearn_cli(tmp, {"run", tmp.file("missing.yaml")});
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.err, Catch::Contains("missing.yaml"));
+  const Result report = colearn_cli(tmp, {"report", tmp.path().string()});
+  CHECK(report.exit_code == 2);
+  CHECK_THAT(report.err, Catch::Contains("neither a run folder"));
+  const Result plugins = colearn_cli(tmp, {"plugins", "--json"});
+  CHECK(plugins.exit_code == 0);
+  CHECK(nlohmann::json::parse(plugins.out)["plugins"].is_array());
+}
+
+TEST_CASE("report beside reference numbers", "[cli][report]") {
+  Project p;
+  const Result r1 = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  const Result r2 = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "seed=9"});
+  REQUIRE(r1.exit_code == 0);
+  REQUIRE(r2.exit_code == 0);
+  const std::string reference = p.tmp.write("paper.yaml", R"(title: Tiny reference
+columns: [acc]
+scale: 100
+rows:
+  "two-layer net": {acc: 98.2}
+  "other": {acc: 50}
+metrics: {acc: test_acc_output}
+experiments: {tiny: "two-layer net"}
+)");
+  const Result rep = colearn_cli(p.tmp, {"report", r1.last_line(), r2.last_line(), "--reference", reference});
+  INFO(rep.err);
+  REQUIRE(rep.exit_code == 0);
+  CHECK_THAT(rep.out, Catch::Contains("Tiny reference") && Catch::Contains("| row | runs | acc ours | acc reference |"));
+  CHECK_THAT(rep.out, Catch::Contains("| two-layer net | 2 | "));
+  CHECK_THAT(rep.out, Catch::Contains(" | 98.2 |"));
+  CHECK_THAT(rep.out, Catch::Contains("| other | 0 |  | 50 |"));
+
+  const std::string bad = p.tmp.write("bad.yaml", "columns: [acc]\nrows:\n  x: {acc: high}\n");
+  const Result err = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad});
+  CHECK(err.exit_code == 2);
+  CHECK_THAT(err.err, Catch::Contains("bad.yaml:3:"));
+}
