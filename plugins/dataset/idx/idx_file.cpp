@@ -1,5 +1,6 @@
 #include "idx_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -212,11 +213,19 @@ IdxContents read_idx(const std::string& path, IdxKind kind, std::size_t limit, c
 
   contents.loaded = limit > 0 && limit < contents.count ? limit : contents.count;
   const std::uint64_t payload = item_bytes * contents.loaded;
-  contents.bytes.resize(static_cast<std::size_t>(payload));
-  const std::size_t got = source.read(contents.bytes.data(), contents.bytes.size());
-  if (got < payload)
-    fail(path, fmt::format("truncated: the header declares {} = {} bytes, the {} has {} bytes", declared,
-                           expected_total, form, header_bytes + got));
+  // In chunks, so that a gzip header declaring far more than the stream holds fails as
+  // truncated instead of first allocating what it claims.
+  constexpr std::size_t kChunk = std::size_t{1} << 24;
+  contents.bytes.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(payload, kChunk)));
+  while (contents.bytes.size() < payload) {
+    const std::size_t before = contents.bytes.size();
+    const std::size_t wanted = static_cast<std::size_t>(std::min<std::uint64_t>(kChunk, payload - before));
+    contents.bytes.resize(before + wanted);
+    const std::size_t got = source.read(contents.bytes.data() + before, wanted);
+    if (got < wanted)
+      fail(path, fmt::format("truncated: the header declares {} = {} bytes, the {} has {} bytes", declared,
+                             expected_total, form, header_bytes + before + got));
+  }
   if (contents.gzip && contents.loaded == contents.count) {
     std::uint8_t extra = 0;
     if (source.read(&extra, 1) != 0)

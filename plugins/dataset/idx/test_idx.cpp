@@ -187,6 +187,16 @@ TEST_CASE("idx: a truncated or overlong file names the expected and actual sizes
   CHECK_THROWS_WITH(make_plugin<Dataset>("idx", custom_params(dir)),
                     Catch::Contains(path) && Catch::Contains("3 trailing bytes") &&
                         Catch::Contains("the file has 49 bytes"));
+  // A gzip header that declares a billion images fails as truncated, without allocating them.
+  std::string huge_header;
+  put_u32(huge_header, 0x00000803);
+  put_u32(huge_header, 1000000000u);
+  put_u32(huge_header, 28);
+  put_u32(huge_header, 28);
+  dir.write("train-images", gzip(huge_header + std::string(100, '\x07')));
+  CHECK_THROWS_WITH(make_plugin<Dataset>("idx", custom_params(dir)),
+                    Catch::Contains("1000000000 images of 28x28 = 784000000016 bytes") &&
+                        Catch::Contains("the decompressed data has 116 bytes"));
   dir.write("train-images", set.train_images.substr(0, 10));
   CHECK_THROWS_WITH(make_plugin<Dataset>("idx", custom_params(dir)),
                     Catch::Contains("truncated header") && Catch::Contains("needs 16"));
