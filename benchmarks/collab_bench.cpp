@@ -1,0 +1,393 @@
+// collab_bench: single-thread samples/s of the collaborative learner (the built plugin,
+// loaded through the host's registry) on MNIST, pretraining and fine-tuning, float and
+// double, dense and zero-skipping; and the memory-traffic bound of this machine for the
+// same weights: bytes the per-sample step must move / a measured read+write stream
+// bandwidth over a buffer of the weights' size (best of several). docs/PERFORMANCE.md.
+//
+// Output lines follow the peers' format (/work/shared/peers/run_all.sh, EXTRA_CMD):
+//     <name> samples_per_s=<n> test_acc=<a>
+// and '#' lines are notes. Real MNIST is read from --mnist DIR (default <source>/data/mnist);
+// when absent a synthetic set is used and every name says "synthetic".
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <fmt/format.h>
+
+#include "colearn/error.hpp"
+#include "colearn/plugin.hpp"
+#include "host/paths.hpp"
+#include "host/plugin/registry.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Images {
+  int count = 0;
+  int pixels = 0;
+  std::vector<std::uint8_t> pixels_data;  // count x pixels, row per image
+  std::vector<std::uint8_t> labels;
+};
+
+struct Mnist {
+  Images train, test;
+  bool real = false;
+  std::string source;
+};
+
+std::uint32_t read_be32(std::ifstream& in, const std::string& path) {
+  unsigned char b[4];
+  if (!in.read(reinterpret_cast<char*>(b), 4)) throw colearn::Error(path + ": truncated IDX header");
+  return (std::uint32_t(b[0]) << 24) | (std::uint32_t(b[1]) << 16) | (std::uint32_t(b[2]) << 8) | b[3];
+}
+
+/// Reads an uncompressed IDX file of unsigned bytes; `dims` gets its dimensions.
+std::vector<std::uint8_t> read_idx(const std::string& path, std::uint32_t expected_magic, std::vector<int>& dims) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw colearn::Error(path + ": cannot open");
+  const std::uint32_t magic = read_be32(in, path);
+  if (magic != expected_magic)
+    throw colearn::Error(fmt::format("{}: IDX magic {:#x}, expected {:#x}", path, magic, expected_magic));
+  std::size_t total = 1;
+  dims.clear();
+  for (std::uint32_t d = 0; d < (magic & 0xFF); ++d) {
+    dims.push_back(static_cast<int>(read_be32(in, path)));
+    total *= static_cast<std::size_t>(dims.back());
+  }
+  std::vector<std::uint8_t> data(total);
+  if (!in.read(reinterpret_cast<char*>(data.data()), static_cast<std::streamsize>(total)))
+    throw colearn::Error(fmt::format("{}: expected {} data bytes, the file is shorter", path, total));
+  return data;
+}
+
+Images read_split(const std::string& dir, const std::string& prefix) {
+  Images split;
+  std::vector<int> dims;
+  split.pixels_data = read_idx(dir + "/" + prefix + "-images-idx3-ubyte", 0x00000803, dims);
+  split.count = dims.at(0);
+  split.pixels = dims.at(1) * dims.at(2);
+  split.labels = read_idx(dir + "/" + prefix + "-labels-idx1-ubyte", 0x00000801, dims);
+  if (dims.at(0) != split.count)
+    throw colearn::Error(fmt::format("{}/{}: {} labels for {} images", dir, prefix, dims.at(0), split.count));
+  return split;
+}
+
+/// Ten fixed random prototypes with ~80 % exact zeros (MNIST-like sparsity) plus noise.
+Images synthetic_split(int count, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  Images s;
+  s.count = count;
+  s.pixels = 784;
+  std::mt19937_64 proto_rng(7);
+  std::vector<std::uint8_t> prototypes(10 * 784);
+  for (auto& p : prototypes) p = (proto_rng() % 5 == 0) ? static_cast<std::uint8_t>(proto_rng() % 256) : 0;
+  s.pixels_data.resize(static_cast<std::size_t>(count) * 784);
+  s.labels.resize(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) {
+    const int label = static_cast<int>(rng() % 10);
+    s.labels[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(label);
+    for (int k = 0; k < 784; ++k) {
+      const int v = prototypes[static_cast<std::size_t>(label * 784 + k)];
+      s.pixels_data[static_cast<std::size_t>(i) * 784 + k] =
+          v == 0 ? 0 : static_cast<std::uint8_t>(std::clamp(v + static_cast<int>(rng() % 61) - 30, 1, 255));
+    }
+  }
+  return s;
+}
+
+Mnist load_data(const std::string& dir) {
+  Mnist m;
+  try {
+    m.train = read_split(dir, "train");
+    m.test = read_split(dir, "t10k");
+    m.real = true;
+    m.source = "MNIST from " + dir;
+  } catch (const colearn::Error& e) {
+    std::cout << "# real MNIST not available (" << e.what() << "): using a SYNTHETIC MNIST-shaped set\n";
+    m.train = synthetic_split(60000, 1);
+    m.test = synthetic_split(10000, 2);
+    m.source = "synthetic";
+  }
+  return m;
+}
+
+void load_sample(const Images& split, std::size_t i, Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const std::uint8_t* p = split.pixels_data.data() + i * static_cast<std::size_t>(split.pixels);
+  for (int k = 0; k < split.pixels; ++k) x[k] = p[k] * (1.0 / 255.0);
+  y.setZero();
+  y[split.labels[i]] = 1.0;
+}
+
+/// Seeded shuffles of 0..n-1 concatenated until `total` indices exist (Fisher-Yates with
+/// a multiply-shift draw from mt19937_64: the same order on every standard library).
+std::vector<std::size_t> make_order(std::size_t n, std::size_t total, std::mt19937_64& rng) {
+  std::vector<std::size_t> order;
+  std::vector<std::size_t> perm(n);
+  while (order.size() < total) {
+    for (std::size_t i = 0; i < n; ++i) perm[i] = i;
+    for (std::size_t i = n - 1; i > 0; --i) {
+      const auto j = static_cast<std::size_t>((static_cast<unsigned __int128>(rng()) * (i + 1)) >> 64);
+      std::swap(perm[i], perm[j]);
+    }
+    order.insert(order.end(), perm.begin(), perm.end());
+  }
+  order.resize(total);
+  return order;
+}
+
+struct Options {
+  std::string mnist_dir = std::string(COLEARN_SOURCE_DIR) + "/data/mnist";
+  long samples = 60000;           // timed fine-tuning samples
+  long pretrain_samples = 60000;  // timed pretraining samples (0: none)
+  long warmup = 300;              // untimed fine-tuning samples before the timed ones
+  std::vector<std::string> variants{"float", "float_skip", "double", "double_skip"};
+  std::string name = "colearn_collab";
+  std::uint64_t seed = 1;
+  bool bound = true;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    const std::size_t comma = s.find(',', start);
+    const std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!item.empty()) out.push_back(item);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::runtime_error("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--mnist") o.mnist_dir = value();
+    else if (a == "--samples") o.samples = std::stol(value());
+    else if (a == "--pretrain-samples") o.pretrain_samples = std::stol(value());
+    else if (a == "--warmup") o.warmup = std::stol(value());
+    else if (a == "--variants") o.variants = split_list(value());
+    else if (a == "--name") o.name = value();
+    else if (a == "--seed") o.seed = std::stoull(value());
+    else if (a == "--no-bound") o.bound = false;
+    else if (a == "--help" || a == "-h") {
+      std::cout << "collab_bench [--mnist DIR] [--samples N] [--pretrain-samples N] [--warmup N]\n"
+                   "             [--variants float,float_skip,double,double_skip] [--name NAME] [--seed S] [--no-bound]\n";
+      std::exit(0);
+    } else {
+      throw std::runtime_error("unknown option " + a + " (see --help)");
+    }
+  }
+  for (const auto& v : o.variants)
+    if (v != "float" && v != "float_skip" && v != "double" && v != "double_skip")
+      throw std::runtime_error("unknown variant '" + v + "': expected float, float_skip, double or double_skip");
+  return o;
+}
+
+const std::vector<long> kHidden{150, 100, 50};
+constexpr long kInputs = 784, kClasses = 10;
+
+/// Bytes of weights as the learner stores them (W_j rows padded to a cache line).
+struct Traffic {
+  double weight_bytes = 0;  // all weights once
+  double hidden_bytes = 0;  // W_1..W_m
+};
+Traffic traffic(std::size_t scalar) {
+  const long pad = static_cast<long>(64 / scalar);
+  Traffic t;
+  long fan_in = kInputs;
+  const long m = static_cast<long>(kHidden.size());
+  for (long h : kHidden) {
+    const long ld = (h + pad - 1) / pad * pad;
+    t.hidden_bytes += static_cast<double>(ld * (fan_in + 1) * static_cast<long>(scalar));
+    t.weight_bytes += static_cast<double>((ld * (fan_in + 1) + kClasses * (h + 1)) * static_cast<long>(scalar));
+    fan_in = h;
+  }
+  t.weight_bytes += static_cast<double>(kClasses * (m * kClasses + 1) * static_cast<long>(scalar));
+  return t;
+}
+
+/// Best read+write bandwidth (bytes/s) of a streaming update over `bytes` of T.
+template <class T>
+double stream_bandwidth(double bytes) {
+  const std::size_t n = static_cast<std::size_t>(bytes / sizeof(T));
+  std::vector<T> buf(n, T(1));
+  const T a = T(0.999), b = T(0.001);
+  double best = 1e30;
+  const int inner = std::max(1, static_cast<int>(2e8 / bytes));
+  for (int rep = 0; rep < 15; ++rep) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < inner; ++k) {
+      T* __restrict p = buf.data();
+      for (std::size_t i = 0; i < n; ++i) p[i] = p[i] * a + b;
+      asm volatile("" : : "r"(p) : "memory");  // keep every pass
+    }
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count() / inner);
+  }
+  double sum = 0;
+  for (T v : buf) sum += static_cast<double>(v);
+  if (sum < 0) std::cout << "";  // the buffer is used
+  return 2.0 * static_cast<double>(n * sizeof(T)) / best;
+}
+
+struct PhaseStats {
+  double samples_per_s = 0, cpu_over_wall = 0;
+  std::vector<double> gain_mean, active_share, margin_min;
+  long nonfinite = 0;
+};
+
+PhaseStats train(colearn::Learner& learner, const Images& data, const std::vector<std::size_t>& order, std::size_t begin,
+                 std::size_t end, Eigen::VectorXd& x, Eigen::VectorXd& y, Eigen::VectorXd& diag, std::size_t outputs) {
+  PhaseStats s;
+  s.gain_mean.assign(outputs, 0.0);
+  s.active_share.assign(outputs, 0.0);
+  s.margin_min.assign(outputs, 1e300);
+  const Eigen::VectorXd none;
+  const auto t0 = Clock::now();
+  const std::clock_t c0 = std::clock();
+  for (std::size_t k = begin; k < end; ++k) {
+    load_sample(data, order[k], x, y);
+    if (learner.step(colearn::TrainingSample(x, y, none), diag) != colearn::StepStatus::Ok) ++s.nonfinite;
+    for (std::size_t o = 0; o < outputs; ++o) {  // layout: gain, gain_bound, bound_active, margin, sq_error
+      s.gain_mean[o] += diag[static_cast<Eigen::Index>(o * 5)];
+      s.active_share[o] += diag[static_cast<Eigen::Index>(o * 5 + 2)];
+      s.margin_min[o] = std::min(s.margin_min[o], diag[static_cast<Eigen::Index>(o * 5 + 3)]);
+    }
+  }
+  learner.end_epoch();
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+  const double n = static_cast<double>(end - begin);
+  s.samples_per_s = n / wall;
+  s.cpu_over_wall = cpu / wall;
+  for (std::size_t o = 0; o < outputs; ++o) {
+    s.gain_mean[o] /= n;
+    s.active_share[o] /= n;
+  }
+  return s;
+}
+
+/// Test accuracy of every output (heads, then the collaborative layer).
+std::vector<double> accuracy(colearn::Learner& learner, const Images& test, Eigen::VectorXd& x, Eigen::VectorXd& y,
+                             std::size_t outputs) {
+  Eigen::MatrixXd out(kClasses, static_cast<Eigen::Index>(outputs));
+  std::vector<double> correct(outputs, 0.0);
+  for (int i = 0; i < test.count; ++i) {
+    load_sample(test, static_cast<std::size_t>(i), x, y);
+    learner.predict(x, out);
+    for (std::size_t o = 0; o < outputs; ++o) {
+      Eigen::Index best = 0;
+      out.col(static_cast<Eigen::Index>(o)).maxCoeff(&best);
+      if (best == test.labels[static_cast<std::size_t>(i)]) correct[o] += 1.0;
+    }
+  }
+  for (double& c : correct) c /= test.count;
+  return correct;
+}
+
+std::string join(const std::vector<double>& v, const char* f) {
+  std::string s;
+  for (double d : v) s += (s.empty() ? "" : " ") + fmt::format(fmt::runtime(f), d);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+  const Options opt = parse(argc, argv);
+  const Mnist data = load_data(opt.mnist_dir);
+  const std::string tag = data.real ? "" : "_synthetic";
+
+  colearn::host::PluginRegistry registry;
+  std::vector<std::string> path{COLEARN_BUILD_PLUGIN_DIR};
+  for (const auto& p : colearn::host::PluginRegistry::default_search_path()) path.push_back(p);
+  registry.scan(path);
+  const auto& learner_record = registry.require(colearn::PluginKind::Learner, "collaborative");
+  const colearn::HostContext context;
+  const colearn::ActivationPtr sigmoid = registry.create_shared<colearn::Activation>(
+      registry.require(colearn::PluginKind::Activation, "sigmoid"), colearn::Params(), context);
+
+  std::cout << fmt::format("# collab_bench: {} | net 784-150-100-50 (+3 heads +collab) | samples ft={} pt={} warmup={}"
+                           " | plugin {}\n",
+                           data.source, opt.samples, opt.pretrain_samples, opt.warmup, learner_record.path);
+  Eigen::VectorXd x(kInputs), y(kClasses);
+  for (const std::string& variant : opt.variants) {
+    const bool use_double = variant.rfind("double", 0) == 0;
+    const bool skip = variant.find("skip") != std::string::npos;
+    std::map<std::string, colearn::ParamValue> given{
+        {"hidden", std::vector<std::int64_t>(kHidden.begin(), kHidden.end())},
+        {"precision", std::string(use_double ? "double" : "float")},
+        {"skip_zero_inputs", skip},
+        {"hidden_activation", std::vector<colearn::ActivationPtr>{sigmoid}},
+        {"output_activation", sigmoid},
+        {"collab_activation", sigmoid}};
+    auto learner = registry.create<colearn::Learner>(learner_record, colearn::make_params(learner_record.params, given),
+                                                     context);
+    learner->setup(colearn::ProblemShape{kInputs, kClasses, 0, static_cast<int>(kClasses)}, opt.seed);
+    const std::size_t outputs = learner->output_names().size();
+    Eigen::VectorXd diag(static_cast<Eigen::Index>(learner->diagnostics().size()));
+    std::mt19937_64 rng(opt.seed + 1);
+    const std::string name = opt.name + "_" + variant + tag;
+    const std::size_t n_train = static_cast<std::size_t>(data.train.count);
+
+    if (opt.pretrain_samples > 0) {
+      const auto order = make_order(n_train, static_cast<std::size_t>(opt.pretrain_samples), rng);
+      learner->begin_phase("pretrain");
+      const PhaseStats st = train(*learner, data.train, order, 0, order.size(), x, y, diag, outputs);
+      const auto acc = accuracy(*learner, data.test, x, y, outputs);
+      std::cout << fmt::format("{}_pt samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
+      std::cout << fmt::format("#   {}_pt: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
+                               "bound_active={} min_margin={} nonfinite={}\n",
+                               name, order.size(), st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
+                               join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
+    }
+    const auto order = make_order(n_train, static_cast<std::size_t>(opt.samples + opt.warmup), rng);
+    learner->begin_phase("finetune");
+    train(*learner, data.train, order, 0, static_cast<std::size_t>(opt.warmup), x, y, diag, outputs);
+    const PhaseStats st = train(*learner, data.train, order, static_cast<std::size_t>(opt.warmup), order.size(), x, y,
+                                diag, outputs);
+    const auto acc = accuracy(*learner, data.test, x, y, outputs);
+    std::cout << fmt::format("{}_ft samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
+    std::cout << fmt::format("#   {}_ft: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
+                             "bound_active={} min_margin={} nonfinite={}\n",
+                             name, opt.samples, st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
+                             join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
+  }
+
+  if (opt.bound) {
+    for (const std::size_t scalar : {sizeof(float), sizeof(double)}) {
+      const Traffic t = traffic(scalar);
+      const double bw = scalar == sizeof(float) ? stream_bandwidth<float>(t.weight_bytes)
+                                                : stream_bandwidth<double>(t.weight_bytes);
+      // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads
+      // W_j (frozen) and reads+writes the heads and the collaborative layer.
+      const double ft_bytes = 2.0 * t.weight_bytes;
+      const double pt_bytes = t.hidden_bytes + 2.0 * (t.weight_bytes - t.hidden_bytes);
+      std::cout << fmt::format(
+          "# bound {}: weights {:.0f} KB, read+write stream over that size {:.1f} GB/s (best of 15); "
+          "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain moves {:.0f} KB/sample -> bound {:.0f} "
+          "samples/s (compare the dense lines above)\n",
+          scalar == 4 ? "float" : "double", t.weight_bytes / 1024, bw / 1e9, ft_bytes / 1024, bw / ft_bytes,
+          pt_bytes / 1024, bw / pt_bytes);
+    }
+  }
+  return 0;
+} catch (const std::exception& e) {
+  std::cerr << "collab_bench: " << e.what() << "\n";
+  return 1;
+}

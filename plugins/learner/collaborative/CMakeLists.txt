@@ -1,0 +1,23 @@
+# The collaborative end-to-end learner (SPEC.md sections 1-3, 6). The learner's code is a
+# static library so that the plugin, its tests and benchmarks/collab_bench share one build.
+add_library(colearn_learner_collaborative_core STATIC collaborative_learner.cpp gain_rule.cpp)
+target_include_directories(colearn_learner_collaborative_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(colearn_learner_collaborative_core PUBLIC colearn_sdk)
+set_target_properties(colearn_learner_collaborative_core PROPERTIES
+  POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+# Contraction to FMA is part of the kernels' numbers: both update orders use the same
+# expressions, so fused and straightforward runs still agree bit for bit (tested).
+target_compile_options(colearn_learner_collaborative_core PRIVATE -ffp-contract=fast
+  -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen's AVX-512 kernels
+
+colearn_add_plugin(colearn_learner_collaborative KIND learner SOURCES plugin.cpp
+                   LIBRARIES colearn_learner_collaborative_core)
+
+if(COLEARN_BUILD_TESTS)
+  colearn_add_test(test_learner_collaborative SOURCES test_collaborative.cpp
+                   LIBRARIES colearn_learner_collaborative_core)
+  add_dependencies(test_learner_collaborative colearn_learner_collaborative colearn_activation_sigmoid
+                   colearn_activation_identity)
+endif()

@@ -1,0 +1,87 @@
+#include "gain_rule.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace colearn::collaborative {
+
+GainDecision decide_gain(double l0, double kappa, double slope_bound, double alpha_d, bool bounded,
+                         double alpha_d_margin) {
+  GainDecision g;
+  g.bound = alpha_d > 0.0 ? kappa * 2.0 / (slope_bound * alpha_d) : std::numeric_limits<double>::infinity();
+  if (bounded && g.bound < l0) {
+    g.gain = g.bound;
+    g.bound_active = true;
+  } else {
+    g.gain = l0;
+  }
+  g.margin = 1.0 - slope_bound * alpha_d_margin * g.gain / 2.0;
+  return g;
+}
+
+namespace {
+/// out = a * a for a symmetric k x k column-major matrix (plain loops: k is ~10, where a
+/// library product's dispatch costs more than the arithmetic).
+void square_symmetric(const double* a, double* out, Eigen::Index k) {
+  for (Eigen::Index j = 0; j < k; ++j) {
+    double* col = out + j * k;
+    for (Eigen::Index i = 0; i < k; ++i) col[i] = 0.0;
+    for (Eigen::Index l = 0; l < k; ++l) {
+      const double b = a[j * k + l];  // a(l, j)
+      const double* a_col = a + l * k;
+      for (Eigen::Index i = 0; i < k; ++i) col[i] += a_col[i] * b;
+    }
+  }
+}
+
+/// The same iteration on a zero-padded 16 x 16 copy (padding adds zero eigenvalues only):
+/// fixed sizes let the compiler unroll and vectorise the squarings completely.
+double bound_fixed16(const Eigen::Ref<const Eigen::MatrixXd>& gram, double trace, int squarings) {
+  using M16 = Eigen::Matrix<double, 16, 16>;
+  M16 a = M16::Zero(), b;
+  a.topLeftCorner(gram.rows(), gram.cols()) = gram / trace;
+  double log_bound = std::log(trace);
+  double exponent = 1.0;
+  for (int i = 1; i <= squarings; ++i) {
+    const double c = a.squaredNorm();
+    if (!(c > 0.0)) break;
+    exponent *= 0.5;
+    log_bound += exponent * std::log(c);
+    if (i == squarings) break;
+    b.noalias() = a * a;
+    a = b / c;
+  }
+  return std::exp(log_bound);
+}
+}  // namespace
+
+double spectral_norm_sq_upper_bound(const Eigen::Ref<const Eigen::MatrixXd>& gram, int squarings,
+                                    Eigen::Ref<Eigen::MatrixXd> work_a, Eigen::Ref<Eigen::MatrixXd> work_b) {
+  const Eigen::Index k = gram.rows();
+  const double trace = gram.trace();
+  if (std::isnan(trace)) return trace;  // passed on: the caller reports NonFinite
+  if (trace <= 0.0 || squarings == 0) return std::max(trace, 0.0);
+  if (work_a.outerStride() != k || work_b.outerStride() != k)
+    throw std::invalid_argument("spectral_norm_sq_upper_bound: work matrices must be contiguous k x k");
+  // A_0 = G / tr(G); A_i = A_{i-1}^2 / c_i with c_i = tr(A_{i-1}^2) = ||A_{i-1}||_F^2 (A
+  // symmetric), so that tr(G^(2^t))^(1/2^t) = tr(G) * prod_{i=1..t} c_i^(1/2^i). The last
+  // square is never formed: only its trace is needed.
+  if (k <= 16) return bound_fixed16(gram, trace, squarings);
+  work_a = gram / trace;
+  double log_bound = std::log(trace);
+  double exponent = 1.0;
+  for (int i = 1; i <= squarings; ++i) {
+    const double c = work_a.squaredNorm();
+    if (!(c > 0.0)) break;  // all mass in round-off: the bound so far holds
+    exponent *= 0.5;
+    log_bound += exponent * std::log(c);
+    if (i == squarings) break;
+    square_symmetric(work_a.data(), work_b.data(), k);
+    work_a = work_b / c;
+  }
+  return std::exp(log_bound);
+}
+
+}  // namespace colearn::collaborative
