@@ -21,6 +21,11 @@ if(COLEARN_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 headers when
+# Eigen's vectorised exp/tanh/min/max are inlined with -march=native.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 
 include(GNUInstallDirs)
 # Build tree mirrors the install tree, so the CLI finds its plugins the same way in both:
