@@ -184,6 +184,13 @@ TEST_CASE("require() lists what is available and why a library was refused") {
   // The refused library whose file name matches is quoted with its reason.
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "wrong_api"),
                       Contains("refused " + fixture("wrong_api") + ": ") && Contains("plugin API 2"));
+  // So is a refused library that names itself (its layout matched, so its name could be read).
+  REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "fixture_broken"),
+                      Contains("no learner plugin 'fixture_broken'") &&
+                          Contains("refused " + fixture("wrong_abi") + ": " + fixture("wrong_abi") +
+                                   " (learner plugin 'fixture_broken') was built with compiler/ABI") &&
+                          Contains("refused " + fixture("throwing_specs") + ": ") &&
+                          Contains("6 other plugin libraries were refused"));
 }
 
 TEST_CASE("objects keep their library loaded after the registry is gone") {

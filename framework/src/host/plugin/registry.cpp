@@ -54,6 +54,14 @@ Attempt refuse(std::string reason) {
   return a;
 }
 
+/// " (learner plugin 'sgd')" for messages about a library whose PluginInfo layout
+/// matched; "" if it does not even name itself.
+std::string claimed_identity(const PluginInfo& info) {
+  if (info.name == nullptr || info.name[0] == '\0') return "";
+  if (!is_known_kind(info.kind)) return fmt::format(" (plugin '{}')", info.name);
+  return fmt::format(" ({} plugin '{}')", to_string(static_cast<PluginKind>(info.kind)), info.name);
+}
+
 /// Opens `path` and runs the handshake. Never throws for a bad library; the library is
 /// unloaded again unless a record (which holds it) is returned.
 Attempt try_open(const std::string& path) {
@@ -92,19 +100,22 @@ Attempt try_open(const std::string& path) {
                               path, info->api_version, info->info_size, info->info_align, COLEARN_API_VERSION,
                               sizeof(PluginInfo), alignof(PluginInfo)));
 
+  // The layout matches from here on, so the C fields (name, kind) may be read even if
+  // the C++ ABI differs; naming the plugin lets require() point at this refusal.
+  const std::string identity = claimed_identity(*info);
   const char* abi_tag = info->abi_tag ? info->abi_tag : "";
   if (std::strcmp(abi_tag, COLEARN_ABI_TAG) != 0)
-    return refuse(fmt::format("{} was built with compiler/ABI '{}', this colearn with '{}'; C++ objects cannot be "
+    return refuse(fmt::format("{}{} was built with compiler/ABI '{}', this colearn with '{}'; C++ objects cannot be "
                               "shared between them, rebuild it with the same compiler as colearn",
-                              path, abi_tag, COLEARN_ABI_TAG));
+                              path, identity, abi_tag, COLEARN_ABI_TAG));
   if (!is_known_kind(info->kind))
-    return refuse(fmt::format("{} declares plugin kind {}, which this colearn does not know (expected 1 activation, "
+    return refuse(fmt::format("{}{} declares plugin kind {}, which this colearn does not know (expected 1 activation, "
                               "2 dataset, 3 learner or 4 plant)",
-                              path, info->kind));
+                              path, identity, info->kind));
   if (info->name == nullptr || info->name[0] == '\0')
     return refuse(fmt::format("{} declares an empty plugin name", path));
   if (info->create == nullptr || info->destroy == nullptr || info->param_specs == nullptr)
-    return refuse(fmt::format("{} (plugin '{}') has a null create, destroy or param_specs function", path, info->name));
+    return refuse(fmt::format("{}{} has a null create, destroy or param_specs function", path, identity));
 
   PluginRecord record;
   record.kind = static_cast<PluginKind>(info->kind);
@@ -116,7 +127,7 @@ Attempt try_open(const std::string& path) {
     record.params = info->param_specs();
   } catch (const std::exception& e) {
     // The exception object lives in the library: take the text while it is still loaded.
-    return refuse(fmt::format("{} (plugin '{}'): declaring its parameters failed: {}", path, info->name, e.what()));
+    return refuse(fmt::format("{}{}: declaring its parameters failed: {}", path, identity, e.what()));
   }
   record.info = info;
   record.library = std::move(library);
@@ -214,10 +225,13 @@ const PluginRecord& PluginRegistry::require(PluginKind kind, const std::string& 
   const std::vector<std::string> available = names(kind);
   std::string message = fmt::format("no {} plugin '{}'; available: {}", to_string(kind), name,
                                     available.empty() ? std::string("(none)") : join(available));
-  // A refused library whose file name mentions the plugin is most likely the one meant.
+  // A refused library that names this plugin, or whose file name mentions it, is most
+  // likely the one meant.
+  const std::string claimed = fmt::format("{} plugin '{}'", to_string(kind), name);
   std::size_t unrelated_refusals = 0;
   for (const auto& refused : refused_) {
-    if (fs::path(refused.path).filename().string().find(name) != std::string::npos)
+    if (refused.reason.find(claimed) != std::string::npos ||
+        fs::path(refused.path).filename().string().find(name) != std::string::npos)
       message += fmt::format("; refused {}: {}", refused.path, refused.reason);
     else
       ++unrelated_refusals;
