@@ -9,6 +9,18 @@ function(colearn_add_plugin target)
   if(NOT ARG_KIND MATCHES "^(activation|dataset|learner|plant)$")
     message(FATAL_ERROR "colearn_add_plugin(${target}): KIND must be activation, dataset, learner or plant, got '${ARG_KIND}'")
   endif()
+  # Out of tree: a different compiler family or major version gives a different ABI tag,
+  # and colearn would refuse the library at load time. Say so now instead.
+  if(DEFINED colearn_CXX_COMPILER_ID AND CMAKE_CXX_COMPILER_ID)
+    string(REGEX MATCH "^[0-9]+" colearn_major "${colearn_CXX_COMPILER_VERSION}")
+    string(REGEX MATCH "^[0-9]+" this_major "${CMAKE_CXX_COMPILER_VERSION}")
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL colearn_CXX_COMPILER_ID OR NOT this_major STREQUAL colearn_major)
+      message(WARNING "colearn_add_plugin(${target}): colearn was built with ${colearn_CXX_COMPILER_ID} "
+                      "${colearn_CXX_COMPILER_VERSION}, this project uses ${CMAKE_CXX_COMPILER_ID} "
+                      "${CMAKE_CXX_COMPILER_VERSION}; colearn will refuse the plugin (ABI tag mismatch). "
+                      "Configure with -DCMAKE_CXX_COMPILER=<the compiler colearn used>.")
+    endif()
+  endif()
   add_library(${target} MODULE ${ARG_SOURCES})
   if(TARGET colearn::sdk)
     target_link_libraries(${target} PRIVATE colearn::sdk)

@@ -51,6 +51,9 @@ step "building $here/example_plugin against the installed package"
   > "$work/example-configure.log" 2>&1 || { cat "$work/example-configure.log"; fail "configuring the example"; }
 grep -q "^colearn_DIR:PATH=$prefix/lib/cmake/colearn$" "$work/example/CMakeCache.txt" ||
   fail "find_package(colearn) did not use the installed package: $(grep colearn_DIR "$work/example/CMakeCache.txt")"
+if grep -q "ABI tag mismatch" "$work/example-configure.log"; then
+  fail "configuring with the same compiler warned of an ABI mismatch:"$'\n'"$(cat "$work/example-configure.log")"
+fi
 "$cmake" --build "$work/example" -j2 > "$work/example-build.log" 2>&1 || { cat "$work/example-build.log"; fail "building the example"; }
 softsign=$work/example/libcolearn_activation_softsign.so
 [[ -f $softsign ]] || fail "the example did not produce $softsign"
