@@ -10,6 +10,7 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/experiment.hpp"
+#include "host/control/kinematics_cmd.hpp"
 #include "host/plugin/listing.hpp"
 #include "host/plugin/registry.hpp"
 #include "host/run/plugin_build.hpp"
@@ -39,6 +40,9 @@ commands:
   report PATH... [--reference FILE] [--format md|csv]
         Table of the final metrics of run folders (a sweep folder stands for its runs),
         optionally beside reference numbers (docs/experiments.md).
+  kinematics q=Q0,..,Q5 [--plant NAME] [PARAM=VALUE ...]
+        Prints the plant's model at joint angles q as JSON {q, x, J} (J row-major),
+        to check it against another tool (docs/robot.md).
   help, --help    This text.
   --version       Version of colearn and of its plugin API.
 
@@ -151,6 +155,7 @@ int dispatch(const std::vector<std::string>& argv) {
   if (command == "validate") return command_validate(args);
   if (command == "plugins") return command_plugins(args);
   if (command == "report") return command_report(args);
+  if (command == "kinematics") return colearn::host::control::run_kinematics_command(args);
   throw UsageError(fmt::format("unknown command '{}'; try 'colearn help'", command));
 }
 

@@ -42,7 +42,9 @@ namespace {
 
 void validate_one(const config::Experiment& experiment, const PluginRegistry& registry) {
   const HostContext context = host_context_for(experiment, "");
-  resolve_plugin(experiment.dataset, PluginKind::Dataset, registry, context);
+  // A control task collects its own data (robot_log); a dataset section is optional there.
+  if (experiment.task != "control" || !experiment.dataset.plugin.empty())
+    resolve_plugin(experiment.dataset, PluginKind::Dataset, registry, context);
   const ResolvedPlugin learner = resolve_plugin(experiment.learner, PluginKind::Learner, registry, context);
   // Constructing the learner loads nothing but runs its own multi-parameter checks.
   const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);

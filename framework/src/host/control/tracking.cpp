@@ -1,0 +1,151 @@
+#include "host/control/tracking.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "colearn/error.hpp"
+
+namespace colearn::host::control {
+
+void DampedPseudoInverse::solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
+                                Eigen::Ref<Eigen::VectorXd> q_dot) {
+  gram_.noalias() = jacobian * jacobian.transpose();
+  gram_.diagonal().array() += damping_squared_;
+  factor_.compute(gram_);
+  weights_ = factor_.solve(v);
+  q_dot.noalias() = jacobian.transpose() * weights_;
+}
+
+Eigen::VectorXd inverse_kinematics(const Plant& plant, const Eigen::Vector3d& target, const Eigen::VectorXd& guess) {
+  const Eigen::Index r = plant.info().joints;
+  if (guess.size() != r)
+    throw Error(fmt::format("inverse kinematics: wrong guess size: expected {} joint angles, got {}", r, guess.size()));
+  Eigen::VectorXd q = guess, step(r);
+  Eigen::VectorXd x(3);
+  Eigen::MatrixXd jacobian(3, r);
+  DampedPseudoInverse inverse(1e-3);
+  double miss = INFINITY;
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    plant.kinematics(q, x, jacobian);
+    const Eigen::Vector3d residual = target - Eigen::Vector3d(x(0), x(1), x(2));
+    miss = residual.norm();
+    if (miss < 1e-9) return q;
+    inverse.solve(jacobian, residual, step);
+    q += step;
+  }
+  throw Error(fmt::format("inverse kinematics: no joint angles reach ({:.4f}, {:.4f}, {:.4f}) m from the guess "
+                          "(still {:.3g} m away after 200 steps): the circle leaves the workspace, or pick another "
+                          "ik_guess_q / centre_from_q",
+                          target(0), target(1), target(2), miss));
+}
+
+TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormaliser& normaliser,
+                            const TrackingSetup& setup, const std::atomic<bool>* interrupted) {
+  const PlantInfo info = plant.info();
+  const Eigen::Index r = info.joints;
+  const double dt = info.sample_period;
+  const Eigen::Index steps = static_cast<Eigen::Index>(std::llround(setup.duration / dt));
+  const bool online = setup.mode == TrackMode::Online;
+
+  TrackingRecord record;
+  record.columns = {"t", "x0", "x1", "x2", "x_d0", "x_d1", "x_d2", "error0", "error1", "error2", "error_norm"};
+  record.error_norm_column = 10;
+  record.first_command_column = static_cast<Eigen::Index>(record.columns.size());
+  for (Eigen::Index j = 0; j < r; ++j) record.columns.push_back(fmt::format("q_dot_cmd{}", j));
+  const std::vector<DiagnosticSpec>& specs = learner.diagnostics();
+  const Eigen::Index first_diagnostic = static_cast<Eigen::Index>(record.columns.size());
+  if (online) {
+    for (const DiagnosticSpec& spec : specs) {
+      record.columns.push_back(spec.name);
+      if (spec.certificate) record.certificates.push_back(run::CertificateRecord{spec.name});
+    }
+  }
+
+  // Every buffer of the loop, sized once.
+  record.rows.setZero(steps, static_cast<Eigen::Index>(record.columns.size()));
+  PlantMeasurement now, next;
+  for (PlantMeasurement* m : {&now, &next}) {
+    m->q.resize(r);
+    m->q_dot.resize(r);
+    m->x.resize(info.task_dim);
+    m->x_dot.resize(info.task_dim);
+  }
+  const std::vector<std::string> names = learner.output_names();
+  const std::size_t control = learner.control_output();
+  Eigen::MatrixXd outputs(3 * r, static_cast<Eigen::Index>(names.size()));
+  Eigen::VectorXd input(r), q_dot_cmd(r), diagnostics(static_cast<Eigen::Index>(specs.size()));
+  diagnostics.setConstant(NAN);
+  Eigen::VectorXd eps(3);
+  Eigen::Vector3d x, x_d, x_dot_d;
+  DampedPseudoInverse inverse(setup.damping);
+
+  plant.reset(setup.q_start, setup.seed);
+  plant.measure(now);
+  for (Eigen::Index k = 0; k < steps; ++k) {
+    if (interrupted && interrupted->load(std::memory_order_relaxed)) {
+      record.interrupted = true;
+      record.message = fmt::format("interrupted at tracking step {} of {}", k, steps);
+      break;
+    }
+    const double t = static_cast<double>(k) * dt;
+    setup.circle.at(t, x_d, x_dot_d);
+    x = now.x;
+    normaliser.apply(now.q, input);
+    learner.predict(input, outputs);
+    const Eigen::Map<const Eigen::MatrixXd> j_hat(outputs.col(static_cast<Eigen::Index>(control)).data(), 3, r);
+    const Eigen::Vector3d error = x - x_d;
+    inverse.solve(j_hat, reference_velocity(x, x_d, x_dot_d, setup.feedback_gain), q_dot_cmd);
+
+    auto row = record.rows.row(k);
+    row(0) = t;
+    row.segment<3>(1) = x.transpose();
+    row.segment<3>(4) = x_d.transpose();
+    row.segment<3>(7) = error.transpose();
+    row(10) = error.norm();
+    row.segment(record.first_command_column, r) = q_dot_cmd.transpose();
+    record.steps_done = k + 1;
+    if (!q_dot_cmd.allFinite()) {
+      record.diverged = true;
+      record.message = fmt::format("{} tracking: the command became non-finite at t = {} s", to_string(setup.mode), t);
+      break;
+    }
+
+    plant.apply(q_dot_cmd);
+    plant.measure(next);
+    if (online) {
+      // Eq. 47: the feedback error over the period just ended, from x_k and x_d(t_k) at
+      // its start and the velocity measured over it.
+      eps = (next.x_dot - x_dot_d) + setup.feedback_gain * error;
+      const Eigen::VectorXd& signal = setup.learning_signal == LearningSignal::Commanded ? q_dot_cmd : next.q_dot;
+      const TrainingSample sample(input, next.x_dot, signal, &eps);
+      const StepStatus status = learner.step(sample, diagnostics);
+      row.segment(first_diagnostic, diagnostics.size()) = diagnostics.transpose();
+      std::size_t c = 0;
+      for (std::size_t i = 0; i < specs.size(); ++i)
+        if (specs[i].certificate) record.certificates[c++].observe(diagnostics(static_cast<Eigen::Index>(i)));
+      if (status == StepStatus::NonFinite) {
+        record.diverged = true;
+        record.message = fmt::format("online tracking: the learner's update became non-finite at t = {} s", t);
+        break;
+      }
+    }
+    std::swap(now, next);
+  }
+  record.rows.conservativeResize(record.steps_done, Eigen::NoChange);
+  return record;
+}
+
+std::string to_csv(const std::vector<std::string>& columns, const Eigen::Ref<const Eigen::MatrixXd>& rows) {
+  fmt::memory_buffer out;
+  for (std::size_t c = 0; c < columns.size(); ++c) fmt::format_to(std::back_inserter(out), "{}{}", c ? "," : "", columns[c]);
+  out.push_back('\n');
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) {
+    for (Eigen::Index c = 0; c < rows.cols(); ++c)
+      fmt::format_to(std::back_inserter(out), "{}{}", c ? "," : "", rows(i, c));
+    out.push_back('\n');
+  }
+  return fmt::to_string(out);
+}
+
+}  // namespace colearn::host::control
