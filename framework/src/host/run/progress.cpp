@@ -20,8 +20,7 @@ void Progress::start(std::string label, std::size_t total, std::string unit) {
   done_ = 0;
   calls_ = 0;
   started_ = std::chrono::steady_clock::now();
-  last_draw_ = started_ - kRedrawInterval;
-  if (active_) maybe_draw();
+  last_draw_ = started_;  // first drawn after one interval: short stretches stay silent
 }
 
 void Progress::maybe_draw() {

@@ -15,9 +15,11 @@ class Progress {
   /// requires stderr to be a terminal.
   explicit Progress(bool enabled = false);
 
-  /// Starts a stretch of work: `label` like "pretrain epoch 3/10", `total` units of `unit`
-  /// ("samples", "steps").
+  /// Starts a stretch of work of `total` units of `unit` ("samples", "steps"); the rate
+  /// and ETA are over the whole stretch. `label` like "pretrain epoch 3/10".
   void start(std::string label, std::size_t total, std::string unit);
+  /// Changes the label within a stretch (a new epoch) without restarting the clock.
+  void set_label(std::string label) { label_ = std::move(label); }
   /// Marks `done` units finished in the current stretch. Cheap: checks the clock only
   /// every few calls, formats only when redrawing (into a fixed buffer).
   void update(std::size_t done) {

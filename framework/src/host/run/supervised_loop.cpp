@@ -183,6 +183,9 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
 
   ctx.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
                n_train, dataset.size(Split::Train), n_test, fmt::join(outputs, ", "), diagnostic_specs.size());
+  std::size_t total_steps = 0;
+  for (const config::Phase& phase : plan.phases) total_steps += n_train * static_cast<std::size_t>(std::max(0, phase.epochs));
+  ctx.progress.start("", total_steps, "samples");
   const auto run_start = Clock::now();
   int epoch = 0;
   std::uint64_t samples = 0;
@@ -198,7 +201,9 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
       const auto epoch_start = Clock::now();
       if (plan.shuffle) shuffle_in_place(order, rng);
       folded.reset();
-      ctx.progress.start(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs), n_train, "samples");
+      if (ctx.progress.active())
+        ctx.progress.set_label(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs));
+      const std::uint64_t samples_before = samples;
       RunStatus stop = RunStatus::Completed;
       std::string why;
       std::size_t steps = 0;
@@ -225,9 +230,8 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
                             phase.phase, phase_epoch, epoch, steps - 1, index);
           break;
         }
-        ctx.progress.update(steps);
+        ctx.progress.update(samples_before + steps);
       }
-      ctx.progress.finish();
       const double train_seconds = seconds_since(epoch_start);
       samples += steps;
       timing.samples += steps;
@@ -283,6 +287,7 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
       ++outcome.epochs_done;
     }
   }
+  ctx.progress.finish();
   outcome.seconds = seconds_since(run_start);
   record_results(outcome.metrics, layout, last_evaluated_row, plan.summary_prefix, ctx.summary);
   ctx.summary.final_metrics[plan.summary_prefix + "epochs_completed"] = outcome.epochs_done;
