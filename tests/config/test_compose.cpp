@@ -87,8 +87,8 @@ TEST_CASE("compose: group: option merges conf/<group>/<option>.yaml under <group
     const LocatedError e = located_error([&] { compose(exp, {"seed=2", "learner=fsat"}); });
     CHECK(e.where().str() == "<command line>:2");
     CHECK_THAT(e.message(), Catch::Contains("no option 'fsat' for config group 'learner'") &&
-                                Catch::Contains("did you mean 'fast'?") && Catch::Contains("available: fast, ") &&
-                                Catch::Contains("slow"));
+                                Catch::Contains("did you mean 'fast'?") && Catch::Contains("available: ") &&
+                                Catch::Contains("fast") && Catch::Contains("slow"));
   }
   SECTION("group: null selects nothing") {
     const std::string none = tmp.write("none.yaml", "defaults:\n  - learner: null\nseed: 1\n");

@@ -255,6 +255,10 @@ TEST_CASE("experiment: the repository's experiment files pass the host's validat
       const fs::path& path = entry.path();
       if (path.extension() != ".yaml") continue;
       if (path.lexically_relative(root).begin()->string() == "conf") continue;  // group options, not experiments
+      // Other YAML lives there too (report reference tables): an experiment names a learner
+      // or composes one through defaults.
+      const Node raw = colearn::host::config::load_yaml_file(path.string());
+      if (!raw.find("learner") && !raw.find("defaults")) continue;
       INFO(path.string());
       CHECK_NOTHROW(parse_experiment(compose(path.string(), {}), path.string()));
       ++checked;
