@@ -28,8 +28,11 @@ TEST_CASE("text listing: plugin line, library, each parameter, refusals last") {
   const auto refused_at = text.find("\nrefused libraries:\n");
   REQUIRE(refused_at != std::string::npos);
   CHECK(text.find("fixture_good 1.2.3") < refused_at);
-  CHECK(text.find(fixture_path("wrong_api") + ": ", refused_at) != std::string::npos);
-  CHECK_THAT(text, Contains("plugin API 2"));
+  // One line per refusal, the path once.
+  CHECK(text.find("\n  " + fixture_path("wrong_api") + " was built against colearn plugin API 2", refused_at) !=
+        std::string::npos);
+  CHECK(text.find("\n  " + fixture_path("good_duplicate") + " is a duplicate activation plugin 'fixture_good'",
+                  refused_at) != std::string::npos);
 }
 
 TEST_CASE("text listing of an empty registry says so") {

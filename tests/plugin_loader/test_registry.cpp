@@ -133,13 +133,16 @@ TEST_CASE("each handshake refusal names the file and what differed") {
   }
   SECTION("unresolved symbol: refused at load, not a crash at first call") {
     const std::string path = fixture("unresolved_symbol");
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("fixture_symbol_nobody_defines"));
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path + " cannot be loaded as a shared library: undefined symbol: "
+                                                             "fixture_symbol_nobody_defines"));
   }
   SECTION("not a shared library at all") {
     TempDir dir("loader_garbage");
     const std::string path = (dir.path / "libgarbage.so").string();
-    std::ofstream(path) << "this is not an ELF file\n";
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("cannot be loaded as a shared library"));
+    // Longer than an ELF header, so the dynamic linker reads it and rejects the magic.
+    std::ofstream(path) << std::string(256, 'x') << "\n";
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path + " cannot be loaded as a shared library: ") &&
+                                                 Contains("invalid ELF header"));
   }
   SECTION("missing file") {
     REQUIRE_THROWS_WITH(registry.load("/nonexistent/libnothing.so"),

@@ -78,7 +78,10 @@ std::string format_plugin_listing(const PluginRegistry& registry) {
   }
   if (!registry.refused().empty()) {
     out += "\nrefused libraries:\n";
-    for (const auto& refused : registry.refused()) out += fmt::format("  {}: {}\n", refused.path, refused.reason);
+    // Reasons are whole sentences that usually start with the path already.
+    for (const auto& refused : registry.refused())
+      out += refused.reason.rfind(refused.path, 0) == 0 ? fmt::format("  {}\n", refused.reason)
+                                                        : fmt::format("  {}: {}\n", refused.path, refused.reason);
   }
   return out;
 }

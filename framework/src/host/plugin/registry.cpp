@@ -62,6 +62,19 @@ std::string claimed_identity(const PluginInfo& info) {
   return fmt::format(" ({} plugin '{}')", to_string(static_cast<PluginKind>(info.kind)), info.name);
 }
 
+/// The dynamic linker's own words from Boost.DLL's message "boost::dll::shared_library::
+/// load() failed (dlerror system message: PATH: undefined symbol: f): Bad file descriptor",
+/// without the repeated path: "undefined symbol: f".
+std::string dlerror_text(const std::string& boost_message, const std::string& path) {
+  const std::string marker = "(dlerror system message: ";
+  const std::size_t begin = boost_message.find(marker);
+  const std::size_t end = boost_message.rfind("): ");
+  if (begin == std::string::npos || end == std::string::npos || end < begin + marker.size()) return boost_message;
+  std::string text = boost_message.substr(begin + marker.size(), end - begin - marker.size());
+  if (text.rfind(path + ": ", 0) == 0) text.erase(0, path.size() + 2);
+  return text;
+}
+
 /// Opens `path` and runs the handshake. Never throws for a bad library; the library is
 /// unloaded again unless a record (which holds it) is returned.
 Attempt try_open(const std::string& path) {
@@ -73,7 +86,7 @@ Attempt try_open(const std::string& path) {
     library = std::make_shared<boost::dll::shared_library>(
         boost::dll::fs::path(path), boost::dll::load_mode::rtld_now | boost::dll::load_mode::rtld_local);
   } catch (const std::exception& e) {
-    return refuse(fmt::format("{} cannot be loaded as a shared library: {}", path, e.what()));
+    return refuse(fmt::format("{} cannot be loaded as a shared library: {}", path, dlerror_text(e.what(), path)));
   }
 
   if (!library->has(COLEARN_PLUGIN_ENTRY_SYMBOL)) {
@@ -128,12 +141,19 @@ Attempt try_open(const std::string& path) {
   } catch (const std::exception& e) {
     // The exception object lives in the library: take the text while it is still loaded.
     return refuse(fmt::format("{}{}: declaring its parameters failed: {}", path, identity, e.what()));
+  } catch (...) {
+    return refuse(fmt::format("{}{}: declaring its parameters threw a non-standard exception", path, identity));
   }
   record.info = info;
   record.library = std::move(library);
   Attempt a;
   a.record = std::move(record);
   return a;
+}
+
+std::string duplicate_message(const std::string& path, const PluginRecord& first) {
+  return fmt::format("{} is a duplicate {} plugin '{}': the one loaded first, from {}, is used", path,
+                     to_string(first.kind), first.name, first.path);
 }
 
 /// "an activation", "a dataset": for messages.
@@ -190,8 +210,7 @@ void PluginRegistry::scan(const std::vector<std::string>& directories) {
         continue;
       }
       if (const PluginRecord* first = find(attempt.record->kind, attempt.record->name)) {
-        refused_.push_back({path, fmt::format("duplicate {} plugin '{}': {} is already loaded from {}",
-                                              to_string(first->kind), first->name, path, first->path)});
+        refused_.push_back({path, duplicate_message(path, *first)});
         continue;
       }
       plugins_.push_back(std::move(*attempt.record));
@@ -208,8 +227,7 @@ const PluginRecord& PluginRegistry::load(const std::string& path) {
   Attempt attempt = try_open(resolved);
   if (!attempt.record) throw Error(attempt.refusal);
   if (const PluginRecord* first = find(attempt.record->kind, attempt.record->name))
-    throw Error(fmt::format("duplicate {} plugin '{}': {} is already loaded from {}", to_string(first->kind),
-                            first->name, resolved, first->path));
+    throw Error(duplicate_message(resolved, *first));
   plugins_.push_back(std::move(*attempt.record));
   return plugins_.back();
 }
