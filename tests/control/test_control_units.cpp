@@ -101,8 +101,12 @@ TEST_CASE("control: chattering index on synthetic signals", "[control][chatterin
   CHECK(calm.hf < 1e-6);
   // The +-0.01 dither gives |second difference| = 0.04 every step.
   CHECK(rough.d2 == Approx(0.04).epsilon(0.01));
-  CHECK(rough.hf > 0.3);
-  CHECK(rough.hf_per_joint(0) > 0.3);
+  // The share is of the whole signal's power, most of which is the slow sine (0.2^2 / 2 =
+  // 0.02 against the dither's 1e-4): a small share, but orders of magnitude above the
+  // smooth signal's.
+  CHECK(rough.hf > 1e-3);
+  CHECK(rough.hf_per_joint(0) == Approx(1e-4 / (1e-4 + 0.02)).epsilon(0.3));
+  CHECK(rough.hf > 1e4 * calm.hf);
   CHECK(rough.d2_per_joint.size() == 2);
   // A 20 Hz ripple is above a 5 Hz cut-off and below a 30 Hz one.
   Eigen::MatrixXd ripple(n, 1);
@@ -220,7 +224,7 @@ TEST_CASE("control: bad control keys give FILE:LINE:COL and what was expected", 
   refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  trak: {duration: 3}\n",
           "exp.yaml:3:3: unknown key 'control.trak'; did you mean 'track'?");
   refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5], radius: -1}\n",
-          "exp.yaml:2:64: control.trajectory.radius: expected a number in (0, inf], got -1");
+          "exp.yaml:2:55: control.trajectory.radius: expected a number in (0, inf], got -1");
   refuses("control:\n  trajectory: {centre_from_q: [0, -1.2]}\n", "control.trajectory.centre_from_q: expected a list of 3 numbers");
   refuses("control:\n  trajectory: {centre: [0, 0, 0.5], centre_from_q: [0, -1.2, 1.5]}\n", "exactly one of centre");
   refuses("control:\n  trajectory: {centre: [0, 0, 0.5]}\n", "give ik_guess_q");

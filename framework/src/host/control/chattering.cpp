@@ -37,8 +37,9 @@ SpectralSplit spectral_split(const Eigen::Ref<const Eigen::VectorXd>& signal, do
   std::vector<std::complex<double>> spectrum;
   fft.fwd(spectrum, windowed);
   const double bin_hz = 1.0 / (dt * static_cast<double>(padded));
+  // One-sided spectrum: bins 1..N/2-1 stand for +f and -f, the Nyquist bin for itself.
   for (std::size_t f = 1; f <= padded / 2; ++f) {
-    const double power = std::norm(spectrum[f]);
+    const double power = (f == padded / 2 ? 1.0 : 2.0) * std::norm(spectrum[f]);
     out.total += power;
     if (static_cast<double>(f) * bin_hz > cutoff_hz) out.above += power;
   }
