@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <deque>
 #include <vector>
 
 #include "colearn/plugin.hpp"
@@ -64,7 +65,7 @@ class PluginRegistry {
   /// version mismatch, both versions.
   const PluginRecord& load(const std::string& path);
 
-  const std::vector<PluginRecord>& plugins() const { return plugins_; }
+  const std::deque<PluginRecord>& plugins() const { return plugins_; }
   const std::vector<RefusedPlugin>& refused() const { return refused_; }
 
   /// nullptr if there is no such plugin.
@@ -92,7 +93,8 @@ class PluginRegistry {
  private:
   void* create_raw(const PluginRecord& record, PluginKind kind, const Params& params,
                    const HostContext& context) const;
-  std::vector<PluginRecord> plugins_;
+  // A deque: references handed out by load()/require() stay valid as more libraries load.
+  std::deque<PluginRecord> plugins_;
   std::vector<RefusedPlugin> refused_;
 };
 
