@@ -26,6 +26,14 @@ struct PlantMeasurement {
   Eigen::VectorXd q_dot;  // joint velocities actually applied over the last period, rad/s (r)
   Eigen::VectorXd x;      // task-space position, m (task_dim)
   Eigen::VectorXd x_dot;  // task-space velocity over the last period, m/s (task_dim)
+
+  PlantMeasurement() = default;
+  /// Sized for `info`, zeroed: what Plant::measure() writes into.
+  explicit PlantMeasurement(const PlantInfo& info)
+      : q(Eigen::VectorXd::Zero(info.joints)),
+        q_dot(Eigen::VectorXd::Zero(info.joints)),
+        x(Eigen::VectorXd::Zero(info.task_dim)),
+        x_dot(Eigen::VectorXd::Zero(info.task_dim)) {}
 };
 
 class COLEARN_EXPORT Plant {

@@ -18,15 +18,7 @@ namespace {
 
 using Given = std::map<std::string, ParamValue>;
 
-PlantMeasurement sized(const Plant& plant) {
-  PlantMeasurement m;
-  const auto info = plant.info();
-  m.q.resize(info.joints);
-  m.q_dot.resize(info.joints);
-  m.x.resize(info.task_dim);
-  m.x_dot.resize(info.task_dim);
-  return m;
-}
+PlantMeasurement sized(const Plant& plant) { return PlantMeasurement(plant.info()); }
 
 const Given all_joints{{"active_joints", std::vector<std::int64_t>{0, 1, 2, 3, 4, 5}}};
 

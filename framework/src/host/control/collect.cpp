@@ -41,13 +41,7 @@ CollectedLog collect_around_circle(Plant& plant, const CollectSetup& setup, cons
   CollectedLog log;
   log.columns = robot_log_columns(r);
   log.rows.setZero(steps, static_cast<Eigen::Index>(log.columns.size()));
-  PlantMeasurement now, next;
-  for (PlantMeasurement* m : {&now, &next}) {
-    m->q.resize(r);
-    m->q_dot.resize(r);
-    m->x.resize(info.task_dim);
-    m->x_dot.resize(info.task_dim);
-  }
+  PlantMeasurement now(info), next(info);
   Eigen::VectorXd x_model(3), q_dot_cmd(r);
   Eigen::MatrixXd jacobian(3, r);
   Eigen::Vector3d x, x_d, x_dot_d;

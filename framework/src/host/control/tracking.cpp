@@ -64,13 +64,7 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
 
   // Every buffer of the loop, sized once.
   record.rows.setZero(steps, static_cast<Eigen::Index>(record.columns.size()));
-  PlantMeasurement now, next;
-  for (PlantMeasurement* m : {&now, &next}) {
-    m->q.resize(r);
-    m->q_dot.resize(r);
-    m->x.resize(info.task_dim);
-    m->x_dot.resize(info.task_dim);
-  }
+  PlantMeasurement now(info), next(info);
   const std::vector<std::string> names = learner.output_names();
   const std::size_t control = learner.control_output();
   Eigen::MatrixXd outputs(3 * r, static_cast<Eigen::Index>(names.size()));
