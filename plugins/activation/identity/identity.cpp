@@ -2,54 +2,24 @@
 // Output slope bound f_phiM = 1 (SPEC.md 3).
 #include <string>
 
-#include <Eigen/Core>
-
-#include "colearn/error.hpp"
+#include "colearn/elementwise_activation.hpp"
 #include "colearn/plugin.hpp"
 
 namespace {
 
-void require_same_size(Eigen::Index expected, Eigen::Index got, const char* argument) {
-  if (expected != got)
-    throw colearn::Error("identity: wrong argument size for " + std::string(argument) + ": expected " +
-                         std::to_string(expected) + ", got " + std::to_string(got));
-}
-
-/// s = z; nothing to do when they are the same buffer.
-template <class Scalar>
-void identity_value(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& z,
-                    Eigen::Ref<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> s) {
-  require_same_size(z.size(), s.size(), "s");
-  if (s.data() != z.data()) s = z;
-}
-
-/// ds = 1.
-template <class Scalar>
-void identity_derivative(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& z,
-                         const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& s,
-                         Eigen::Ref<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>> ds) {
-  require_same_size(s.size(), z.size(), "z");
-  require_same_size(s.size(), ds.size(), "ds");
-  ds.setOnes();
-}
-
-class Identity final : public colearn::Activation {
+class Identity final : public colearn::ElementwiseActivation<Identity> {
  public:
   Identity(const colearn::Params& /*params*/, const colearn::HostContext& /*context*/) {}
 
-  void value(const Eigen::Ref<const Eigen::VectorXf>& z, Eigen::Ref<Eigen::VectorXf> s) const override {
-    identity_value<float>(z, s);
+  /// s = z; nothing to do when they are the same buffer.
+  template <class S>
+  void compute_value(const ConstVec<S>& z, Vec<S> s) const {
+    if (s.data() != z.data()) s = z;
   }
-  void value(const Eigen::Ref<const Eigen::VectorXd>& z, Eigen::Ref<Eigen::VectorXd> s) const override {
-    identity_value<double>(z, s);
-  }
-  void derivative(const Eigen::Ref<const Eigen::VectorXf>& z, const Eigen::Ref<const Eigen::VectorXf>& s,
-                  Eigen::Ref<Eigen::VectorXf> ds) const override {
-    identity_derivative<float>(z, s, ds);
-  }
-  void derivative(const Eigen::Ref<const Eigen::VectorXd>& z, const Eigen::Ref<const Eigen::VectorXd>& s,
-                  Eigen::Ref<Eigen::VectorXd> ds) const override {
-    identity_derivative<double>(z, s, ds);
+  /// ds = 1.
+  template <class S>
+  void compute_derivative(const ConstVec<S>& /*z*/, const ConstVec<S>& /*s*/, Vec<S> ds) const {
+    ds.setOnes();
   }
   double slope_bound() const override { return 1.0; }
   std::string describe() const override { return "identity"; }
