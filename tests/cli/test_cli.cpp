@@ -330,6 +330,7 @@ TEST_CASE("validate: ok, unknown key, wrong type, unknown plugin", "[cli][valida
   const Result r4 = colearn_cli(p.tmp, {"validate", p.experiment, "learner.plugin=nosuch"});
   CHECK(r4.exit_code == 2);
   CHECK_THAT(r4.err, Catch::Contains("nosuch") && Catch::Contains("sgd"));
+  CHECK_THAT(r4.err, Catch::StartsWith("colearn: error: <command line>:"));  // where the name was set
 
   // run refuses the same before creating any folder.
   const Result r5 = colearn_cli(p.tmp, {"run", wrong_in_file, "--out", p.runs});

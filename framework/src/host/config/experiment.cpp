@@ -370,8 +370,10 @@ PluginChoice read_plugin_choice(const Node& node, const std::string& section, bo
   PluginChoice choice;
   choice.section = section;
   choice.where = node.where;
+  choice.plugin_where = node.where;
   const Section keys(&node, section, {"plugin", "params"});
   if (const Node* plugin = keys.get("plugin")) {
+    choice.plugin_where = plugin->where;
     choice.plugin = read_string(*plugin, keys.key_path("plugin"));
     if (choice.plugin.empty()) throw LocatedError(plugin->where, section + ".plugin: expected a plugin name, got ''");
   } else if (plugin_required) {

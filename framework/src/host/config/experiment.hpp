@@ -22,8 +22,9 @@ namespace colearn::host::config {
 struct PluginChoice {
   std::string plugin;
   Node params;           // Map or Null; validated against the plugin's specs by build_params
-  SourceLocation where;  // of the section
-  std::string section;   // "learner"
+  SourceLocation where;         // of the section
+  SourceLocation plugin_where;  // of the plugin name (a file, or the command line that set it)
+  std::string section;          // "learner"
 };
 
 struct Phase {

@@ -14,7 +14,7 @@ ResolvedPlugin resolve_plugin(const config::PluginChoice& choice, PluginKind kin
   } catch (const config::LocatedError&) {
     throw;
   } catch (const Error& error) {
-    throw config::LocatedError(choice.where, fmt::format("{}: {}", choice.section, error.what()));
+    throw config::LocatedError(choice.plugin_where, fmt::format("{}: {}", choice.section, error.what()));
   }
   resolved.params = config::build_params(resolved.record->params, choice.params, choice.section + ".params", registry,
                                          context);
