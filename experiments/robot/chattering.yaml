@@ -4,7 +4,7 @@
 # signal x 5 seeds (120 runs), each: collect 40 s around C1, 25 pretraining + 15
 # fine-tuning epochs, 30 s of frozen then online tracking. Measures: docs/robot.md.
 #   build/bin/colearn run experiments/robot/chattering.yaml -j 2 --quiet
-#   scripts/robot-chatter-chart.sh <the printed sweep folder>
+#   experiments/robot/chatter_chart.sh <the printed sweep folder>
 defaults:
   - offline_vs_online
 name: robot_chattering

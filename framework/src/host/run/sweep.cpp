@@ -59,12 +59,15 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
       index[k] = rest % grid[k].second.size();
       rest /= grid[k].second.size();
     }
-    std::vector<std::string> parts;
+    std::vector<std::string> parts, short_parts;
     std::vector<std::pair<std::string, config::Node>> values;
     for (std::size_t k = 0; k < grid.size(); ++k) {
       const config::Node& v = grid[k].second[index[k]];
       values.emplace_back(grid[k].first, v);
       parts.push_back(grid[k].first + "=" + value_text(v));
+      // A map or list value is named by its position in the axis in folder names (its
+      // text is in the point's config.yaml and the sweep table).
+      short_parts.push_back(grid[k].first + "=" + (v.is_scalar() ? v.scalar : fmt::format("#{}", index[k] + 1)));
     }
     const std::string cell_label = parts.empty() ? "(all)" : fmt::format("{}", fmt::join(parts, " "));
     for (std::uint64_t seed : seeds) {
@@ -72,7 +75,7 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
       point.values = values;
       point.cell = cell;
       point.cell_label = cell_label;
-      std::vector<std::string> name_parts = parts;
+      std::vector<std::string> name_parts = short_parts;
       if (seed_axis) {
         point.values.emplace_back("seed", seed_node(seed, experiment.sweep.where));
         name_parts.push_back(fmt::format("seed={}", seed));
