@@ -16,25 +16,7 @@
 #include "gain_rule.hpp"
 #include "test_plugins.hpp"
 
-// --- a global allocation counter (replaces operator new for the whole program, plugins
-// included: the executable's definition interposes the one libstdc++ exports) -----------
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "allocation_counter.hpp"  // counts every malloc of the process, the plugin's included
 
 using namespace colearn;
 using namespace colearn::collaborative;
@@ -594,29 +576,33 @@ TEST_CASE("collaborative: step and predict allocate nothing (through the built p
                              {"finetune.norm", std::string("spectral")},
                              {"online.norm", std::string("frobenius")}});
   const Index r_dim = jacobian ? 2 : 0;
-  learner->setup(ProblemShape{40, 4, r_dim, jacobian ? 0 : 4}, 2);
+  // Positive control: setup()'s Eigen buffers, allocated inside the plugin library with
+  // malloc (not operator new), are seen by the counter.
+  long control = 0;
+  {
+    colearn::test::AllocationCount count;
+    learner->setup(ProblemShape{40, 4, r_dim, jacobian ? 0 : 4}, 2);
+    control = count.stop();
+  }
   const Problem p = random_problem(20, 40, 4, r_dim, 3, 0.5);
   VectorXd diag(learner->diagnostics().size());
-  MatrixXd out(learner->output_names().size() == 4 ? 4 * (jacobian ? 2 : 1) : 0, 4);
-  const VectorXd eps = VectorXd::Constant(4, 0.01);
-
-  // Positive control: the counter sees allocations made inside the plugin library.
-  const long before_control = g_allocations.load();
   const std::vector<std::string> names = learner->output_names();
-  const long control = g_allocations.load() - before_control;
+  MatrixXd out(names.size() == 4 ? 4 * (jacobian ? 2 : 1) : 0, 4);
+  const VectorXd eps = VectorXd::Constant(4, 0.01);
 
   long during = 0;
   for (const char* phase : {"pretrain", "finetune", "online"}) {
     learner->begin_phase(phase);
-    const long before = g_allocations.load();
+    const bool online = std::string(phase) == "online";
+    colearn::test::AllocationCount count;
     for (std::size_t k = 0; k < p.x.size(); ++k) {
-      const VectorXd* ce = std::string(phase) == "online" ? &eps : nullptr;
+      const VectorXd* ce = online ? &eps : nullptr;
       learner->step(TrainingSample(p.x[k], p.y[k], p.r[k], ce), diag);
     }
     learner->predict(p.x[0], out);
     learner->step(TrainingSample(p.x[1], p.y[1], p.r[1]), diag);  // with a deferred update pending
     learner->predict(p.x[2], out);
-    during += g_allocations.load() - before;
+    during += count.stop();
   }
   CHECK(control > 0);
   CHECK(during == 0);

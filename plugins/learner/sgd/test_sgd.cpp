@@ -17,69 +17,10 @@
 
 #include "colearn/learner.hpp"
 #include "finite_difference.hpp"
+#include "allocation_counter.hpp"  // counts every malloc of the process, the plugin's included
 #include "test_plugins.hpp"
 
-// ---------------------------------------------------------------------------------------
-// Allocation counter: malloc and friends are interposed in this executable, so every heap
-// allocation of the process, the dlopen-ed plugin's Eigen buffers and operator new
-// included, goes through here. Counting is off except inside AllocationCount's scope.
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-inline void note_allocation() {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-}
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t count, std::size_t size);
-void* __libc_realloc(void* pointer, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-
-void* malloc(std::size_t size) noexcept {
-  note_allocation();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_realloc(pointer, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) noexcept {
-  note_allocation();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
-  note_allocation();
-  *out = __libc_memalign(alignment, size);
-  return *out ? 0 : 12;  // ENOMEM
-}
-}
-
-namespace {
-
-/// Counts the heap allocations made while it lives.
-class AllocationCount {
- public:
-  AllocationCount() {
-    g_allocations = 0;
-    g_counting = true;
-  }
-  ~AllocationCount() { g_counting = false; }
-  long stop() {
-    g_counting = false;
-    return g_allocations.load();
-  }
-};
-
+using colearn::test::AllocationCount;
 using colearn::ActivationPtr;
 using colearn::Learner;
 using colearn::ParamValue;
@@ -90,6 +31,8 @@ using colearn::host::PluginPtr;
 using Eigen::Index;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+
+namespace {
 
 ActivationPtr activation(const std::string& name) {
   return colearn::test::make_shared_plugin<colearn::Activation>(name);
