@@ -303,6 +303,36 @@ TEST_CASE("a huge learning rate diverges: status diverged, non-zero exit, messag
   CHECK_THAT(r.err, Catch::Contains("colearn: error: diverged"));
 }
 
+TEST_CASE("a collaborative run certifies the convergence condition in summary.json", "[cli][convergence]") {
+  Project p;
+  const std::vector<std::string> collaborative = {
+      "learner={plugin: collaborative, params: {hidden: [6, 4]}}",
+      "schedule.phases=[{phase: pretrain, epochs: 1}, {phase: finetune, epochs: 2}]"};
+  std::vector<std::string> args = {"run", p.experiment, "--out", p.runs, "--quiet"};
+  args.insert(args.end(), collaborative.begin(), collaborative.end());
+  const Result bounded = colearn_cli(p.tmp, args);
+  INFO(bounded.err);
+  REQUIRE(bounded.exit_code == 0);
+  const auto s = summary_of(bounded.last_line());
+  CHECK(s["convergence_held"] == true);
+  CHECK(s["final"]["convergence_held"] == 1);
+  for (const char* output : {"sub1", "sub2", "collab"}) {
+    const auto& c = s["convergence"][std::string("margin_") + output];
+    CHECK(c["held"] == true);
+    CHECK(c["violating_steps"] == 0);
+    CHECK(c["steps_checked"] == 3 * 64);
+  }
+
+  // With the bound switched off and a large gain the same check reports the violation.
+  args.push_back("learner.params.finetune={l0: 50.0, norm: off}");
+  const Result unbounded = colearn_cli(p.tmp, args);
+  INFO(unbounded.err);
+  const auto u = summary_of(unbounded.last_line());
+  CHECK(u["convergence_held"] == false);
+  CHECK(u["final"]["convergence_held"] == 0);
+  CHECK(u["convergence"]["margin_sub1"]["violating_steps"].get<long>() > 0);
+}
+
 TEST_CASE("validate: ok, unknown key, wrong type, unknown plugin", "[cli][validate]") {
   Project p;
   const Result ok = colearn_cli(p.tmp, {"validate", p.experiment});

@@ -66,6 +66,14 @@ nlohmann::json summary_json(const RunContext& ctx, const RunTimes& times) {
                          {"steps_checked", c.steps_checked},
                          {"held", c.held()}};
   j["convergence"] = convergence;
+  if (!s.convergence.empty()) {
+    // One answer to "did the condition hold at every step of this run, for every certificate?",
+    // also in `final` (1/0) so that sweep tables average it over seeds.
+    bool all_held = true;
+    for (const auto& entry : s.convergence) all_held = all_held && entry.second.held();
+    j["convergence_held"] = all_held;
+    j["final"]["convergence_held"] = all_held ? 1 : 0;
+  }
   j["warnings"] = s.warnings;
   j["started"] = times.started;
   j["finished"] = times.finished;
