@@ -231,7 +231,8 @@ TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sw
   };
   const Result one = sweep("1"), two = sweep("2");
   const std::string folder = two.last_line();
-  CHECK_THAT(fs::path(folder).filename().string(), Catch::EndsWith("-tiny-sweep"));
+  // Both sweeps may start in the same second: the second folder then gets a "-2" suffix.
+  CHECK_THAT(fs::path(folder).filename().string(), Catch::Matches(".*-tiny-sweep(-[0-9]+)?"));
   for (const char* point : {"001-learner.params.learning_rate=0.5-seed=1", "002-learner.params.learning_rate=0.5-seed=2",
                             "003-learner.params.learning_rate=0.05-seed=1",
                             "004-learner.params.learning_rate=0.05-seed=2"}) {
