@@ -2,6 +2,7 @@
 // divergence, validation errors, report. Data: tiny IDX files written here (a learnable
 // two-class problem: the class decides which half of the image is bright).
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <chrono>
 #include <csignal>
@@ -423,4 +424,23 @@ experiments: {tiny: "two-layer net"}
   const Result err = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad});
   CHECK(err.exit_code == 2);
   CHECK_THAT(err.err, Catch::Contains("bad.yaml:3:"));
+
+  // Cells fed from a named experiment's metric (a table whose columns come from different runs).
+  const std::string sourced = p.tmp.write("sourced.yaml", R"(columns: [train, test]
+rows:
+  "row A": {test: 90}
+sources:
+  "row A": {train: "tiny:train_acc_output", test: "tiny:test_acc_output"}
+)");
+  const Result src = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", sourced, "--format", "csv"});
+  INFO(src.err);
+  REQUIRE(src.exit_code == 0);
+  const double train = summary_of(r1.last_line())["final"]["train_acc_output"];
+  const double test = summary_of(r1.last_line())["final"]["test_acc_output"];
+  CHECK_THAT(src.out, Catch::Contains(fmt::format("row A,1,{:.6g},,{:.6g},90", train, test)));
+  const std::string bad_source =
+      p.tmp.write("bad_source.yaml", "columns: [acc]\nrows:\n  x: {acc: 1}\nsources:\n  x: {acc: tiny}\n");
+  const Result bad_src = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad_source});
+  CHECK(bad_src.exit_code == 2);
+  CHECK_THAT(bad_src.err, Catch::Contains("bad_source.yaml:5:") && Catch::Contains("expected EXPERIMENT:METRIC"));
 }

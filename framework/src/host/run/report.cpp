@@ -108,7 +108,10 @@ struct Reference {
   std::vector<std::pair<std::string, std::map<std::string, double>>> rows;  // file order
   std::map<std::string, std::string> metrics;      // reference column -> our final metric
   std::map<std::string, std::string> experiments;  // our experiment name -> reference row
-  double scale = 1.0;                              // ours are multiplied by this
+  /// Cells fed from one experiment's metric: row -> column -> (experiment, metric). Lets a
+  /// table take its columns from different runs (Table I: SGD, sub-system, collaborative).
+  std::map<std::string, std::map<std::string, std::pair<std::string, std::string>>> sources;
+  double scale = 1.0;  // ours are multiplied by this
 };
 
 const config::Node& require(const config::Node& map, const std::string& key) {
@@ -124,7 +127,7 @@ void require_map(const config::Node& n, const std::string& what) {
 Reference read_reference(const std::string& file) {
   const config::Node root = config::load_yaml_file(file);
   require_map(root, "the file");
-  const std::set<std::string> known{"title", "columns", "rows", "metrics", "experiments", "scale"};
+  const std::set<std::string> known{"title", "columns", "rows", "metrics", "experiments", "sources", "scale"};
   for (std::size_t i = 0; i < root.entries.size(); ++i)
     if (!known.count(root.entries[i].first))
       throw config::LocatedError(i < root.key_where.size() ? root.key_where[i] : root.where,
@@ -161,6 +164,25 @@ Reference read_reference(const std::string& file) {
     require_map(*e, "experiments");
     for (const auto& [experiment, row] : e->entries) ref.experiments[experiment] = row.as_string();
   }
+  if (const config::Node* src = root.find("sources")) {
+    require_map(*src, "sources");
+    for (const auto& [row, cells] : src->entries) {
+      const bool known_row = std::any_of(ref.rows.begin(), ref.rows.end(), [&](const auto& r) { return r.first == row; });
+      if (!known_row) throw config::LocatedError(cells.where, fmt::format("reference: sources: '{}' is not one of the rows", row));
+      require_map(cells, "sources." + row);
+      for (const auto& [column, spec] : cells.entries) {
+        if (std::find(ref.columns.begin(), ref.columns.end(), column) == ref.columns.end())
+          throw config::LocatedError(spec.where, fmt::format("reference: sources.{}: '{}' is not one of the columns: {}",
+                                                             row, column, fmt::join(ref.columns, ", ")));
+        const std::string& text = spec.as_string();
+        const std::size_t colon = text.find(':');
+        if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
+          throw config::LocatedError(spec.where, fmt::format("reference: sources.{}.{}: expected EXPERIMENT:METRIC, got '{}'",
+                                                             row, column, text));
+        ref.sources[row][column] = {text.substr(0, colon), text.substr(colon + 1)};
+      }
+    }
+  }
   return ref;
 }
 
@@ -190,9 +212,27 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
     const auto mapped = ref.experiments.find(r.experiment);
     const std::string row = mapped != ref.experiments.end() ? mapped->second : r.experiment;
     const bool known = std::any_of(ref.rows.begin(), ref.rows.end(), [&](const auto& x) { return x.first == row; });
-    if (!known) unmatched.push_back(r.folder + " (" + r.experiment + ")");
-    else if (r.status == "completed") by_row[row].push_back(&r);
+    bool sourced = false;
+    for (const auto& [_, cells] : ref.sources)
+      for (const auto& [__, source] : cells) sourced = sourced || source.first == r.experiment;
+    if (!known && !sourced) unmatched.push_back(r.folder + " (" + r.experiment + ")");
+    else if (known && r.status == "completed") by_row[row].push_back(&r);
   }
+  // The runs feeding a cell: its source experiment's completed runs, else the row's runs.
+  auto runs_for = [&](const std::string& row, const std::string& column, std::string& metric) {
+    std::vector<const RunRow*> chosen;
+    const auto cells = ref.sources.find(row);
+    if (cells != ref.sources.end())
+      if (const auto source = cells->second.find(column); source != cells->second.end()) {
+        metric = source->second.second;
+        for (const auto& r : runs)
+          if (r.experiment == source->second.first && r.status == "completed") chosen.push_back(&r);
+        return chosen;
+      }
+    const auto m = ref.metrics.find(column);
+    metric = m != ref.metrics.end() ? m->second : column;
+    return by_row[row];
+  };
   std::vector<std::string> header{"row", "runs"};
   for (const auto& c : ref.columns) {
     header.push_back(c + " ours");
@@ -200,11 +240,12 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& [name, numbers] : ref.rows) {
-    const auto& ours = by_row[name];
-    std::vector<std::string> row{name, std::to_string(ours.size())};
+    std::set<const RunRow*> used;
+    std::vector<std::string> row{name, ""};
     for (const auto& c : ref.columns) {
-      const auto m = ref.metrics.find(c);
-      const std::string metric = m != ref.metrics.end() ? m->second : c;
+      std::string metric;
+      const std::vector<const RunRow*> ours = runs_for(name, c, metric);
+      used.insert(ours.begin(), ours.end());
       std::vector<double> xs;
       for (const RunRow* r : ours)
         if (auto it = r->finals.find(metric); it != r->finals.end()) xs.push_back(it->second * ref.scale);
@@ -224,6 +265,7 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
       const auto r = numbers.find(c);
       row.push_back(r == numbers.end() ? "" : number_text(r->second));
     }
+    row[1] = std::to_string(used.size());
     rows.push_back(std::move(row));
   }
   std::string out;
