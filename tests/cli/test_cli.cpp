@@ -264,6 +264,36 @@ TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sw
   CHECK(std::count(report.out.begin(), report.out.end(), '\n') == 5);
 }
 
+TEST_CASE("a sweep whose points fail or diverge says so even with --quiet", "[cli][sweep]") {
+  // Point 2 reads a labels file as its images (a load failure), point 3 diverges.
+  Project p(R"(sweep:
+  grid:
+    dataset.params.train_images: [train-images, train-labels]
+    learner.params.learning_rate: [0.5, 1e30]
+)");
+  const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.loss=squared_error",
+                                       "learner.params.output_activation=identity"});
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.err, Catch::Contains("sweep finished: 4 point(s): 1 completed, 1 diverged, 2 failed"));
+  CHECK_THAT(r.err, Catch::Contains("first point not completed: 002-dataset.params.train_images=train-images-"
+                                    "learner.params.learning_rate=1e30 diverged: diverged"));
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 2);  // nothing else: --quiet
+  CHECK(fs::is_directory(r.last_line()));
+
+  // Only diverged points: still reported; diverged runs are results, so the exit is 0.
+  const Result d = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.loss=squared_error",
+                                       "learner.params.output_activation=identity",
+                                       "sweep.grid={learner.params.learning_rate: [0.5, 1e30]}"});
+  CHECK(d.exit_code == 0);
+  CHECK_THAT(d.err, Catch::Contains("sweep finished: 2 point(s): 1 completed, 1 diverged"));
+
+  // All completed and --quiet: nothing on stderr.
+  const Result ok = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet",
+                                        "sweep.grid={learner.params.learning_rate: [0.5, 0.4]}"});
+  CHECK(ok.exit_code == 0);
+  CHECK(ok.err.empty());
+}
+
 TEST_CASE("SIGINT finishes the sample, writes everything as interrupted and exits 130", "[cli][interrupt]") {
   Project p("", 2000, 50);
   const pid_t pid =

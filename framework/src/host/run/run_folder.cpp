@@ -66,7 +66,17 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   fsync_folder(target.parent_path());
 }
 
-std::string create_unique_folder(const std::string& parent, const std::string& stem) {
+std::string absolute_folder(const std::string& path) {
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path.empty() ? fs::path(".") : fs::path(path), ec);
+  if (ec) throw Error(fmt::format("cannot resolve the folder '{}' against the working directory: {}", path, ec.message()));
+  std::string text = absolute.lexically_normal().string();
+  while (text.size() > 1 && text.back() == '/') text.pop_back();  // "/a/b/" -> "/a/b"
+  return text;
+}
+
+std::string create_unique_folder(const std::string& given_parent, const std::string& stem) {
+  const std::string parent = absolute_folder(given_parent);
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw Error(fmt::format("cannot create the output folder {}: {}", parent, ec.message()));

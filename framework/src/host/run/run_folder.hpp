@@ -12,8 +12,15 @@ namespace colearn::host::run {
 /// system's reason on any failure (the temp file is removed).
 void write_file_atomic(const std::string& path, const std::string& content);
 
+/// `path` made absolute against the working directory and normalised ("runs/../x" ->
+/// "/cwd/x"). Every folder a run writes into goes through this once, when it is created,
+/// so that what a run writes and later reads back never depends on how the output folder
+/// was given or on the working directory.
+std::string absolute_folder(const std::string& path);
+
 /// Creates a new folder `<parent>/<stem>`, or `<stem>-2`, `<stem>-3`, ... if taken: never
-/// reuses an existing folder. Creates `parent` if needed. Returns the created path.
+/// reuses an existing folder. Creates `parent` if needed. Returns the created path,
+/// absolute (absolute_folder).
 std::string create_unique_folder(const std::string& parent, const std::string& stem);
 
 /// `text` made safe as one path component: characters other than letters, digits and
@@ -24,13 +31,16 @@ std::string safe_file_name(const std::string& text, std::size_t max_length = 80)
 std::string timestamp_for_folder();
 std::string timestamp_iso8601();
 
+/// One run's (or sweep's) folder. Its path is absolute from construction, so file() names
+/// the same file whatever the working directory and however the folder was given.
 class RunFolder {
  public:
   RunFolder() = default;
-  explicit RunFolder(std::string path) : path_(std::move(path)) {}
+  explicit RunFolder(const std::string& path) : path_(absolute_folder(path)) {}
 
+  /// Absolute.
   const std::string& path() const { return path_; }
-  /// `<path>/<name>`; `name` may contain a subfolder ("plots/accuracy.png").
+  /// `<path>/<name>`, absolute; `name` may contain a subfolder ("plots/accuracy.png").
   std::string file(const std::string& name) const;
   /// Atomic write of `<path>/<name>`, creating a subfolder of `name` if needed.
   void write_file_atomic(const std::string& name, const std::string& content) const;

@@ -196,6 +196,33 @@ void write_tables(const RunFolder& folder, const config::Experiment& experiment,
   folder.write_file_atomic("sweep.md", md);
 }
 
+/// How a sweep ended, for the console, sweep.log and the exit code.
+struct SweepOutcome {
+  std::string counts;         // "120 point(s): 118 completed, 2 failed"
+  std::string first_problem;  // the first point (in sweep order) that did not complete, and why
+  bool all_completed = true;
+  int exit_code = 0;          // 130 if any point was interrupted, else 1 if any failed, else 0
+};
+
+SweepOutcome sweep_outcome(const std::vector<SweepPoint>& points, const std::vector<RunResult>& results) {
+  std::map<RunStatus, std::size_t> counts;
+  SweepOutcome outcome;
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const RunResult& r = results[i];
+    ++counts[r.status];
+    if (r.status == RunStatus::Completed || !outcome.first_problem.empty()) continue;
+    outcome.first_problem = fmt::format("first point not completed: {} {}{}", points[i].name, to_string(r.status),
+                                        r.message.empty() ? "" : ": " + r.message);
+  }
+  std::vector<std::string> count_text;
+  for (RunStatus s : kStatuses)
+    if (counts[s]) count_text.push_back(fmt::format("{} {}", counts[s], to_string(s)));
+  outcome.counts = fmt::format("{} point(s): {}", results.size(), fmt::join(count_text, ", "));
+  outcome.all_completed = counts[RunStatus::Completed] == results.size();
+  outcome.exit_code = counts[RunStatus::Interrupted] ? 130 : counts[RunStatus::Failed] ? 1 : 0;
+  return outcome;
+}
+
 }  // namespace
 
 std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
@@ -265,19 +292,16 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
   }
   write_tables(folder, experiment, cells);
 
-  bool any_failed = false, any_interrupted = false;
-  std::map<RunStatus, std::size_t> counts;
-  for (const RunResult& r : results) {
-    ++counts[r.status];
-    any_failed = any_failed || r.status == RunStatus::Failed;
-    any_interrupted = any_interrupted || r.status == RunStatus::Interrupted;
+  const SweepOutcome outcome = sweep_outcome(points, results);
+  log.info("sweep finished: {}", outcome.counts);
+  if (!outcome.first_problem.empty()) log.warn(outcome.first_problem);
+  // A sweep whose points did not all complete says so even with --quiet: the table alone
+  // would hide that (a failed point only shows as a missing seed in sweep.md).
+  if (!options.quiet || !outcome.all_completed) {
+    fmt::print(stderr, "colearn: sweep finished: {}\n", outcome.counts);
+    if (!outcome.first_problem.empty()) fmt::print(stderr, "colearn: {}\n", outcome.first_problem);
   }
-  std::vector<std::string> count_text;
-  for (RunStatus s : kStatuses)
-    if (counts[s]) count_text.push_back(fmt::format("{} {}", counts[s], to_string(s)));
-  log.info("sweep finished: {}", fmt::join(count_text, ", "));
-  if (!options.quiet) fmt::print(stderr, "colearn: sweep finished: {}\n", fmt::join(count_text, ", "));
-  return {folder.path(), any_interrupted ? 130 : any_failed ? 1 : 0};
+  return {folder.path(), outcome.exit_code};
 }
 
 }  // namespace colearn::host::run
