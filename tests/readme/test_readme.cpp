@@ -4,88 +4,50 @@
 // with the experiment path given from there. Sizes are reduced through overrides only
 // (and a tiny MNIST-format data set through $COLEARN_DATA_DIR), so the files and the
 // commands are the README's own. Every run must complete; `report` must read the sweep.
-#include <cstdlib>
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_process.hpp"
+#include "synthetic_idx.hpp"
 #include "test_plugins.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kColearn = std::string(COLEARN_TEST_BUILD_DIR) + "/bin/colearn";
+using colearn::test::CliRun;
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void put_u32(std::string& out, std::uint32_t v) {
-  for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>((v >> shift) & 0xFF);
-}
-
-/// MNIST's four files with MNIST's names and shapes (28x28 images, labels 0-9), n images each.
-void write_tiny_mnist(const colearn::test::TempDir& tmp, const std::string& dir, std::uint32_t n) {
-  for (const char* split : {"train", "t10k"}) {
-    std::string images, labels;
-    put_u32(images, 0x00000803);
-    put_u32(images, n);
-    put_u32(images, 28);
-    put_u32(images, 28);
-    put_u32(labels, 0x00000801);
-    put_u32(labels, n);
-    std::uint32_t state = split[0] == 't' && split[1] == 'r' ? 7u : 11u;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const int label = static_cast<int>(i % 10);
-      labels += static_cast<char>(label);
-      for (int p = 0; p < 28 * 28; ++p) {
-        state = state * 1103515245u + 12345u;
-        const bool lit = p / 78 == label;  // a band of rows per class
-        images += static_cast<char>(lit ? 200 : (state >> 16) % 40);
-      }
+/// `build/bin/colearn <args>` typed in `cwd` (the binary by its absolute path), with the
+/// tiny MNIST-format data as the data cache. Arguments are split on spaces, except inside
+/// single quotes, as a shell would.
+CliRun in_folder(const colearn::test::TempDir& tmp, const fs::path& cwd, const std::string& command) {
+  std::vector<std::string> args;
+  std::string word;
+  bool quoted = false, any = false;
+  for (char c : command) {
+    if (c == '\'') {
+      quoted = !quoted;
+      any = true;
+    } else if (c == ' ' && !quoted) {
+      if (any) args.push_back(word);
+      word.clear();
+      any = false;
+    } else {
+      word += c;
+      any = true;
     }
-    tmp.write(dir + "/" + split + "-images-idx3-ubyte", images);
-    tmp.write(dir + "/" + split + "-labels-idx1-ubyte", labels);
   }
-}
-
-struct Command {
-  int exit_code = -1;
-  std::string out, err;
-  std::string last_line() const {
-    std::istringstream lines(out);
-    std::string line, last;
-    while (std::getline(lines, line))
-      if (!line.empty()) last = line;
-    return last;
-  }
-};
-
-/// `cd <cwd> && build/bin/colearn <args>`, as typed (the binary by its absolute path).
-Command in_folder(const colearn::test::TempDir& tmp, const fs::path& cwd, const std::string& args) {
-  static int counter = 0;
-  const std::string tag = tmp.file("cmd" + std::to_string(++counter));
-  const std::string line = "cd '" + cwd.string() + "' && COLEARN_DATA_DIR='" + tmp.file("data") + "' " + kColearn +
-                           " " + args + " >" + tag + ".out 2>" + tag + ".err";
-  const int status = std::system(line.c_str());
-  Command c;
-  c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  c.out = read_file(tag + ".out");
-  c.err = read_file(tag + ".err");
-  return c;
+  if (any) args.push_back(word);
+  return colearn::test::run_colearn(args, {cwd, {{"COLEARN_DATA_DIR", tmp.file("data")}}});
 }
 
 nlohmann::json summary_of(const fs::path& folder) {
-  return nlohmann::json::parse(read_file((folder / "summary.json").string()));
+  return nlohmann::json::parse(colearn::test::slurp(folder / "summary.json"));
 }
 
 // The README's commands (checked to be in README.md, so the two cannot drift apart) and
@@ -107,7 +69,7 @@ std::string from(const std::string& prefix, const std::string& command) {
   return command.substr(0, space + 1) + prefix + command.substr(space + 1);
 }
 
-/// The one run folder that appeared under <cwd>/runs since `before` (names listed).
+/// The newest folder under `runs`: the one not yet in `seen` (which it is added to).
 fs::path new_folder(const fs::path& runs, std::vector<std::string>& seen) {
   fs::path found;
   for (const auto& entry : fs::directory_iterator(runs)) {
@@ -124,23 +86,23 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   const fs::path runs = cwd / "runs";
   std::vector<std::string> seen;
 
-  const Command default_run = in_folder(tmp, cwd, from(prefix, kDefaultRun) + kSmallSupervised + " --quiet");
+  const CliRun default_run = in_folder(tmp, cwd, from(prefix, kDefaultRun) + kSmallSupervised + " --quiet");
   INFO(default_run.err);
   REQUIRE(default_run.exit_code == 0);
   fs::path folder = new_folder(runs, seen);
   CHECK(fs::equivalent(folder, default_run.last_line()));
   CHECK(summary_of(folder)["status"] == "completed");
 
-  const Command sgd = in_folder(tmp, cwd, from(prefix, kSgdRun) + " 'schedule.phases=[{phase: train, epochs: 1}]' --quiet");
+  const CliRun sgd = in_folder(tmp, cwd, from(prefix, kSgdRun) + " 'schedule.phases=[{phase: train, epochs: 1}]' --quiet");
   INFO(sgd.err);
   REQUIRE(sgd.exit_code == 0);
   CHECK(summary_of(new_folder(runs, seen))["status"] == "completed");
 
-  const Command validate = in_folder(tmp, cwd, from(prefix, kValidate));
+  const CliRun validate = in_folder(tmp, cwd, from(prefix, kValidate));
   INFO(validate.err);
   CHECK(validate.exit_code == 0);
 
-  const Command robot = in_folder(tmp, cwd, from(prefix, kOfflineVsOnline) + kSmallControl + " --quiet");
+  const CliRun robot = in_folder(tmp, cwd, from(prefix, kOfflineVsOnline) + kSmallControl + " --quiet");
   INFO(robot.err);
   REQUIRE(robot.exit_code == 0);
   folder = new_folder(runs, seen);
@@ -150,7 +112,7 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   CHECK(fs::exists(folder / "robot_log.csv"));
 
   // The full grid (3 activations x 4 plant conditions x 2 learning signals), one seed.
-  const Command chattering =
+  const CliRun chattering =
       in_folder(tmp, cwd, from(prefix, kChattering) + kSmallControl + " 'sweep.seeds=[1]' --quiet");
   INFO(chattering.err);
   REQUIRE(chattering.exit_code == 0);
@@ -165,7 +127,7 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   }
   CHECK(points == 24);
 
-  const Command report = in_folder(tmp, cwd, "report runs/" + folder.filename().string());
+  const CliRun report = in_folder(tmp, cwd, "report runs/" + folder.filename().string());
   INFO(report.err);
   REQUIRE(report.exit_code == 0);
   CHECK(std::count(report.out.begin(), report.out.end(), '\n') >= 24);
@@ -175,12 +137,12 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
 
 TEST_CASE("README: the study commands with the default output folder, from the top and from elsewhere",
           "[readme][e2e]") {
-  const std::string readme = read_file(std::string(COLEARN_TEST_SOURCE_DIR) + "/README.md");
+  const std::string readme = colearn::test::slurp(fs::path(COLEARN_TEST_SOURCE_DIR) / "README.md");
   for (const std::string& command : {kDefaultRun, kSgdRun, kValidate, kOfflineVsOnline, kChattering})
     CHECK_THAT(readme, Catch::Contains("build/bin/colearn " + command));
 
   colearn::test::TempDir tmp;
-  write_tiny_mnist(tmp, "data/mnist", 60);
+  colearn::test::write_synthetic_mnist(tmp.path() / "data" / "mnist", 60, 30);
   const fs::path repo = tmp.path() / "repo";
   fs::create_directories(repo);
   fs::copy(fs::path(COLEARN_TEST_SOURCE_DIR) / "experiments", repo / "experiments", fs::copy_options::recursive);
