@@ -1,0 +1,124 @@
+// The collaborative learner's parameters: declarations and the cross-checked spec.
+#include "collaborative_spec.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "colearn/error.hpp"
+
+namespace colearn::collaborative {
+
+using Eigen::Index;
+
+const char* to_string(GainNorm norm) {
+  switch (norm) {
+    case GainNorm::Spectral: return "spectral";
+    case GainNorm::Frobenius: return "frobenius";
+    case GainNorm::Off: return "off";
+  }
+  return "?";
+}
+
+ParamSpecs collaborative_param_specs() {
+  ParamSpecs s;
+  s.push_back(ParamSpec::int_list("hidden", {150, 100, 50},
+                                  "units of the hidden layers W_1..W_m; one head (sub-system) at every depth")
+                  .min(1)
+                  .required_non_empty());
+  s.push_back(ParamSpec::activation_list("hidden_activation", "sigmoid",
+                                         "sigma_j of the hidden layers: one for all or one per layer"));
+  s.push_back(ParamSpec::activation("output_activation", "sigmoid",
+                                    "phi_o of every head; its slope bound is f_phiM in the gain rule"));
+  s.push_back(ParamSpec::activation("collab_activation", "sigmoid", "phi_c of the collaborative layer"));
+  s.push_back(ParamSpec::boolean("bias", true, "append a constant 1 to every layer's input"));
+  s.push_back(ParamSpec::string("init", "glorot_sigmoid",
+                                "W_j init: glorot_sigmoid U(+-4 sqrt(6/(in+out))), glorot U(+-sqrt(6/(in+out))), "
+                                "uniform_fan_in U(-1,1)/sqrt(in)")
+                  .one_of({"glorot_sigmoid", "glorot", "uniform_fan_in"}));
+  s.push_back(ParamSpec::real_list("init_scale", {},
+                                   "per hidden layer factor on the W_j init limit (empty: 1; one value: all)")
+                  .min(0.0, true));
+  s.push_back(ParamSpec::string("precision", "float", "arithmetic of weights and buffers").one_of({"float", "double"}));
+  s.push_back(ParamSpec::boolean("skip_zero_inputs", false,
+                                 "skip W_j columns whose input is exactly 0 (exact; MNIST: ~80% of pixels)"));
+  s.push_back(ParamSpec::boolean("fuse_updates", true,
+                                 "defer W_j's rank-1 update into the next forward pass (same numbers, one pass)"));
+  for (int p = 0; p < 3; ++p) {
+    const std::string prefix = std::string(kPhaseNames[p]) + ".";
+    const double alpha_default = p == 0 ? 0.0 : 1.0;  // pretraining freezes W_j
+    s.push_back(ParamSpec::real(prefix + "l0", 0.01, "gain each step starts from (paper: 0.01 MNIST, 0.05 robot)")
+                    .min(0.0, true));
+    s.push_back(ParamSpec::real(prefix + "kappa", 0.5, "safety factor on the convergence bound of the gain")
+                    .min(0.0, true)
+                    .max(1.0, true));
+    s.push_back(ParamSpec::string(prefix + "norm", "spectral",
+                                  "norm of V_j S_j in d_j: spectral (tight), frobenius (looser), off (l = l0)")
+                    .one_of({"spectral", "frobenius", "off"}));
+    s.push_back(ParamSpec::real(prefix + "alpha", alpha_default, "alpha_j of law (14); 0 freezes W_j").min(0.0));
+    s.push_back(ParamSpec::real(prefix + "alpha_v", 1.0, "alpha_j^> of law (15), the heads V_j").min(0.0));
+    s.push_back(ParamSpec::real(prefix + "alpha_n", 1.0, "alpha_n of law (16), the collaborative layer").min(0.0));
+    s.push_back(ParamSpec::integer(prefix + "power_iterations", 4,
+                                   "squarings t of the spectral bound tr(G^(2^t))^(1/2^t) >= ||V_j S_j||_2^2")
+                    .min(0)
+                    .max(30));
+  }
+  return s;
+}
+
+CollaborativeSpec spec_from_params(const Params& params) {
+  CollaborativeSpec spec;
+  for (std::int64_t h : params.get_int_list("hidden")) {
+    if (h < 1) throw ConfigError("hidden", "positive layer sizes");
+    spec.hidden.push_back(static_cast<Index>(h));
+  }
+  const std::size_t m = spec.hidden.size();
+  if (m == 0) throw ConfigError("hidden", "at least one hidden layer");
+  const auto& acts = params.get_activation_list("hidden_activation");
+  if (acts.size() != 1 && acts.size() != m)
+    throw ConfigError("hidden_activation", "one activation for all layers or one per hidden layer (" +
+                                               std::to_string(m) + "), got " + std::to_string(acts.size()));
+  for (std::size_t l = 0; l < m; ++l) spec.hidden_activations.push_back(acts.size() == 1 ? acts[0] : acts[l]);
+  for (const auto& a : spec.hidden_activations)
+    if (!a) throw ConfigError("hidden_activation", "an activation plugin");
+  spec.output_activation = params.get_activation("output_activation");
+  spec.collab_activation = params.get_activation("collab_activation");
+  if (!spec.output_activation) throw ConfigError("output_activation", "an activation plugin");
+  if (!spec.collab_activation) throw ConfigError("collab_activation", "an activation plugin");
+  for (const char* name : {"output_activation", "collab_activation"}) {
+    const double f = params.get_activation(name)->slope_bound();
+    if (!(f > 0.0) || !std::isfinite(f))
+      throw ConfigError(name, "an activation with a finite positive slope bound (f_phiM), got " + std::to_string(f));
+  }
+  spec.bias = params.get_bool("bias");
+  const std::string& init = params.get_string("init");
+  spec.init = init == "glorot" ? InitScheme::Glorot
+              : init == "uniform_fan_in" ? InitScheme::UniformFanIn
+                                         : InitScheme::GlorotSigmoid;
+  const auto& scale = params.get_real_list("init_scale");
+  if (!scale.empty() && scale.size() != 1 && scale.size() != m)
+    throw ConfigError("init_scale", "no value, one value, or one per hidden layer (" + std::to_string(m) + "), got " +
+                                        std::to_string(scale.size()));
+  for (std::size_t l = 0; l < m; ++l) spec.init_scale.push_back(scale.empty() ? 1.0 : scale[scale.size() == 1 ? 0 : l]);
+  spec.use_double = params.get_string("precision") == "double";
+  spec.skip_zero_inputs = params.get_bool("skip_zero_inputs");
+  spec.fuse_updates = params.get_bool("fuse_updates");
+  for (int p = 0; p < 3; ++p) {
+    const std::string prefix = std::string(kPhaseNames[p]) + ".";
+    PhaseGains& g = spec.phases[static_cast<std::size_t>(p)];
+    g.l0 = params.get_real(prefix + "l0");
+    g.kappa = params.get_real(prefix + "kappa");
+    const std::string& norm = params.get_string(prefix + "norm");
+    g.norm = norm == "frobenius" ? GainNorm::Frobenius : norm == "off" ? GainNorm::Off : GainNorm::Spectral;
+    g.alpha = params.get_real(prefix + "alpha");
+    g.alpha_v = params.get_real(prefix + "alpha_v");
+    g.alpha_n = params.get_real(prefix + "alpha_n");
+    g.power_iterations = static_cast<int>(params.get_int(prefix + "power_iterations"));
+    if (g.alpha > 0.0 && g.alpha_v == 0.0)
+      throw ConfigError(prefix + "alpha", "0 when " + prefix +
+                                              "alpha_v is 0: the convergence argument (eq. 31) pairs the W_j "
+                                              "update with the head update");
+  }
+  return spec;
+}
+
+}  // namespace colearn::collaborative

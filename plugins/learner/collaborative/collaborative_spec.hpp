@@ -1,0 +1,68 @@
+// The collaborative learner's constant spec: what its parameters say, read and
+// cross-checked once from Params (README.md in this folder lists the keys).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "colearn/activation.hpp"
+#include "colearn/params.hpp"
+
+namespace colearn::collaborative {
+
+/// Which norm of V_j S_j enters d_j(k) (SPEC.md section 3).
+enum class GainNorm {
+  Spectral,   // ||V_j S_j||_2, bounded from above (tight; default)
+  Frobenius,  // ||V_j S_j||_F (valid, looser: smaller gains)
+  Off,        // gain not bounded at all: l = l0 (the margin still reports the true condition)
+};
+const char* to_string(GainNorm norm);
+
+enum class InitScheme {
+  GlorotSigmoid,  // U(+-4 sqrt(6 / (fan_in + fan_out)))
+  Glorot,         // U(+-sqrt(6 / (fan_in + fan_out)))
+  UniformFanIn,   // U(-1, 1) / sqrt(fan_in)
+};
+
+/// The gain settings of one phase (pretrain, finetune or online).
+struct PhaseGains {
+  double l0 = 0.01;     // gain a step starts from (paper: 0.01 MNIST, 0.05 robot)
+  double kappa = 0.5;   // safety factor in (0, 1) on the convergence bound
+  GainNorm norm = GainNorm::Spectral;
+  double alpha = 1.0;    // alpha_j of law (14); 0 freezes W_j (pretraining)
+  double alpha_v = 1.0;  // alpha_j^> of law (15)
+  double alpha_n = 1.0;  // alpha_n of law (16)
+  /// Squarings t in ||V S||_2^2 <= tr(G^(2^t))^(1/2^t): a provable upper bound whose
+  /// overestimate is at most rank^(1/2^t) (t = 4, rank 10: at most 15.5 % in ||.||^2).
+  int power_iterations = 4;
+};
+
+enum class PhaseId { Pretrain = 0, Finetune = 1, Online = 2 };
+
+/// The phase names, indexed by PhaseId.
+constexpr const char* kPhaseNames[3] = {"pretrain", "finetune", "online"};
+
+struct CollaborativeSpec {
+  std::vector<Eigen::Index> hidden;                // h_1..h_m
+  std::vector<ActivationPtr> hidden_activations;   // sigma_j, one per hidden layer
+  ActivationPtr output_activation;                 // phi_o of every head
+  ActivationPtr collab_activation;                 // phi_c of the collaborative layer
+  bool bias = true;                                // constant 1 appended to every layer's input
+  InitScheme init = InitScheme::GlorotSigmoid;
+  std::vector<double> init_scale;                  // per hidden layer, multiplies the W_j limit
+  bool use_double = false;                         // precision: double (else float)
+  bool skip_zero_inputs = false;                   // skip W_j columns whose input is exactly 0
+  bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
+  std::array<PhaseGains, 3> phases;                // indexed by PhaseId
+
+  Eigen::Index layers() const { return static_cast<Eigen::Index>(hidden.size()); }
+};
+
+/// The declared parameters (see README.md in this folder).
+ParamSpecs collaborative_param_specs();
+/// Reads and cross-checks validated Params; throws ConfigError naming the parameter.
+CollaborativeSpec spec_from_params(const Params& params);
+
+}  // namespace colearn::collaborative

@@ -1,0 +1,37 @@
+// The precision-specific engine behind CollaborativeLearner: the facade checks sizes and
+// picks the phase, the engine holds the weights and every buffer and runs laws (14)-(16).
+// One virtual call per step; the element loops inside are templated on the scalar.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "colearn/learner.hpp"
+#include "collaborative_spec.hpp"
+
+namespace colearn::collaborative {
+
+/// Diagnostics per output, in this order: gain, gain_bound, bound_active, margin, sq_error.
+constexpr int kDiagnosticsPerOutput = 5;
+
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  virtual StepStatus step(const TrainingSample& sample, const PhaseGains& gains,
+                          Eigen::Ref<Eigen::VectorXd> diagnostics) = 0;
+  virtual void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) = 0;
+  /// Applies every deferred W_j update.
+  virtual void flush() = 0;
+  virtual Eigen::MatrixXd weights(const std::string& name) = 0;
+  virtual void save(std::ostream& out) = 0;
+};
+
+/// The float or double engine for `spec` and `shape`, weights drawn from `seed`
+/// (docs/learner-collaborative.md gives the order of the draws).
+std::unique_ptr<Engine> make_engine(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed);
+
+}  // namespace colearn::collaborative

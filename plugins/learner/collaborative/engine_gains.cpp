@@ -1,0 +1,44 @@
+// EngineT: alpha d_j(k) of each sub-system (SPEC.md section 3,
+// docs/learner-collaborative.md): the norm of V_j S_j that the gain rule bounds.
+#include <limits>
+
+#include "engine_impl.hpp"
+
+namespace colearn::collaborative {
+
+template <class T>
+double EngineT<T>::sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g) {
+  double alpha_d = g.alpha_v * static_cast<double>(x_next.squaredNorm());
+  if (g.alpha > 0.0 && g.alpha_v > 0.0) {
+    const double vs_sq = g.norm == GainNorm::Frobenius ? frobenius_sq(L) : spectral_sq(L, g.power_iterations);
+    alpha_d += g.alpha * g.alpha / g.alpha_v * static_cast<double>(x_in.squaredNorm()) * vs_sq;
+  }
+  return alpha_d;
+}
+
+template <class T>
+double EngineT<T>::frobenius_sq(Layer& L) {
+  L.column_sq.noalias() = L.V.leftCols(L.units).colwise().squaredNorm().transpose();
+  return static_cast<double>(L.ds.cwiseAbs2().dot(L.column_sq));
+}
+
+template <class T>
+double EngineT<T>::spectral_sq(Layer& L, int squarings) {
+  L.vs.noalias() = L.V.leftCols(L.units) * L.ds.asDiagonal();
+  // Symmetric Gram matrix of the smaller side, by contiguous dot products.
+  const Index k = L.gram_t.rows();
+  for (Index i = 0; i < k; ++i)
+    for (Index j = 0; j <= i; ++j) {
+      const T g = out_ <= L.units ? L.vs.row(i).dot(L.vs.row(j)) : L.vs.col(i).dot(L.vs.col(j));
+      L.gram_t(i, j) = g;
+      L.gram_t(j, i) = g;
+    }
+  L.gram = L.gram_t.template cast<double>();
+  const double rounding = 1.0 + 2.0 * static_cast<double>(L.units) * std::numeric_limits<T>::epsilon();
+  return rounding * spectral_norm_sq_upper_bound(L.gram, squarings, L.work_a, L.work_b);
+}
+
+template double EngineT<float>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&);
+template double EngineT<double>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&);
+
+}  // namespace colearn::collaborative

@@ -1,0 +1,115 @@
+// EngineT<T>: the collaborative learner's engine for one precision. Its members are
+// defined by concern in engine_setup.cpp (initial draws, weights(), save()),
+// engine_step.cpp (forward, errors, laws 14-16) and engine_gains.cpp (alpha d(k) per
+// sub-system: the norm of V_j S_j), each instantiated for float and double.
+//
+// Layout and speed (docs/PERFORMANCE.md): W_j is column-major with its rows padded to a
+// cache line, so column c of W_j is the contiguous vector that input x_j[c] scales. The
+// rank-1 update of law (14) for sample k is deferred and fused with the forward pass of
+// sample k+1: one read and one write of W_j per sample instead of two reads and a write.
+// The element operations are the same in both orders, so fused and straightforward runs
+// give the same numbers bit for bit (tested). V_j is row-major (its uses are row dots).
+//
+// State: the learned weights are Layer::W, Layer::V and Wn_; between steps a deferred
+// update may be pending (Layer::pending, Layer::pending_delta and the inputs x_[cur_]);
+// flush() applies it, after which every other member is scratch of the next step.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "engine.hpp"
+#include "gain_rule.hpp"
+
+namespace colearn::collaborative {
+
+using Eigen::Index;
+
+template <class T>
+class EngineT final : public Engine {
+  using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor>;
+  using RowMat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  static constexpr Index kRowPad = static_cast<Index>(64 / sizeof(T));  // one cache line
+
+  struct Layer {
+    Index inputs = 0;  // n_{j-1} + b: columns of W_j
+    Index units = 0;   // h_j
+    Index ld = 0;      // rows of W_j in memory (units rounded up to a cache line)
+    Mat W;             // ld x inputs; rows >= units stay 0
+    RowMat V;          // P x (units + b): head weights V_j (the paper's W_j^>)
+    Vec z;             // ld: W_j x_j
+    Vec ds;            // units: sigma_j'(W_j x_j), the diagonal of S_j
+    Vec pending_delta;  // ld: alpha S_j V_j^T L_j E_j of the last step, not yet added to W_j
+    bool pending = false;
+    Vec head_z;         // P: V_j [s_j; 1]
+    Vec gained_error;   // P: L_j E_j
+    Vec head_step;      // P: alpha_v L_j E_j (a plain vector: the outer product then needs no temporary)
+    Vec back;           // units: V_j^T L_j E_j (first units columns of V_j)
+    RowMat vs;          // P x units: V_j S_j
+    Mat gram_t;         // k x k, k = min(P, units): Gram matrix of V_j S_j
+    Eigen::MatrixXd gram, work_a, work_b;
+    Vec column_sq;      // units: squared norms of V_j's columns (Frobenius form)
+    std::vector<Index> all_columns;     // 0..inputs-1
+    std::vector<Index> active_columns;  // scratch: the columns a zero-skipping pass visits
+    const Activation* sigma = nullptr;
+  };
+
+ public:
+  EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed);
+
+  StepStatus step(const TrainingSample& sample, const PhaseGains& g, Eigen::Ref<Eigen::VectorXd> diag) override;
+  void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) override;
+  void flush() override;
+  Eigen::MatrixXd weights(const std::string& name) override;
+  void save(std::ostream& out) override;
+
+ private:
+  // engine_setup.cpp
+  void allocate_buffers(Layer& L);
+
+  // engine_step.cpp
+  /// The errors e_o of every output into errors_ (vec(e_o r^T) for Jacobian heads);
+  /// returns ||r||^2 (1 without a regressor).
+  double output_errors(const TrainingSample& sample, Eigen::Ref<Eigen::VectorXd>& diag);
+  /// z = W_j x_j, first adding the pending update delta x_pending^T (one pass over W_j).
+  void forward_layer(Layer& L, const Vec& x_pending, const Vec& x);
+  void flush_layer(Layer& L, const Vec& x_pending);
+  /// s_j = sigma_j(z), S_j's diagonal, and head j: y_hat_j = phi_o(V_j [s_j; 1]).
+  void activate_layer(Layer& L, Vec& x_next, Index l);
+  void forward_collab();
+  void record(Eigen::Ref<Eigen::VectorXd>& diag, Index o, const GainDecision& d);
+
+  // engine_gains.cpp
+  /// alpha d_j(k) = alpha_v ||s_j||^2 + (alpha^2 / alpha_v) ||x_j||^2 ||V_j S_j||^2: the paper's
+  /// alpha_j d_j when alpha = alpha_v (fine-tuning) or alpha = 0 (pretraining, d_j = ||s_j||^2).
+  double sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g);
+  double frobenius_sq(Layer& L);
+  /// Upper bound on ||V_j S_j||_2^2 (gain_rule.hpp); the factor covers the rounding of the
+  /// Gram matrix in T (relative error below units * epsilon).
+  double spectral_sq(Layer& L, int squarings);
+
+  const bool skip_zero_, fuse_;
+  const Index bias_, input_dim_, target_dim_, regressor_dim_, out_;
+  const Activation* phi_o_;
+  const Activation* phi_c_;
+  const double f_head_, f_collab_;
+  std::vector<Layer> layers_;
+  RowMat Wn_;  // P x (m P + b)
+  // Layer inputs x_1..x_{m+1} ([s_j; 1]), twice: the deferred update needs step k's.
+  std::array<std::vector<Vec>, 2> x_;
+  int cur_ = 0;
+  Vec phi_;  // [y_hat_1; ...; y_hat_m; 1]
+  Vec collab_z_, collab_y_;
+  Vec collab_step_;  // P: alpha_n L_n E_n
+  Vec target_, regressor_, prediction_, error_;
+  Mat errors_;                // P x (m+1): E_o per output
+  std::vector<double> gains_;  // l(k) per output
+};
+
+}  // namespace colearn::collaborative

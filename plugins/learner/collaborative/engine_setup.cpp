@@ -1,0 +1,181 @@
+// EngineT: construction (the initial draws, every buffer allocated once) and the weights
+// as the world sees them: weights() and save(). docs/learner-collaborative.md gives the
+// order of the draws.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <ostream>
+
+#include "colearn/error.hpp"
+#include "engine_impl.hpp"
+
+namespace colearn::collaborative {
+
+namespace {
+
+/// Uniform in [-limit, limit) from the top 53 bits of one mt19937_64 draw: the same
+/// numbers on every standard library (std::uniform_real_distribution is not).
+double uniform_symmetric(std::mt19937_64& rng, double limit) {
+  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
+  return limit * (2.0 * u - 1.0);
+}
+
+/// Half-width of W_j's initial U(-limit, limit) for `fan_in` inputs (units, not the bias).
+double init_limit(InitScheme scheme, Index fan_in, Index units) {
+  const double fan_sum = static_cast<double>(fan_in + units);
+  switch (scheme) {
+    case InitScheme::GlorotSigmoid: return 4.0 * std::sqrt(6.0 / fan_sum);
+    case InitScheme::Glorot: return std::sqrt(6.0 / fan_sum);
+    case InitScheme::UniformFanIn: return 1.0 / std::sqrt(static_cast<double>(fan_in));
+  }
+  return 0.0;
+}
+
+/// U(-1, 1) / sqrt(fan_in) in column-major order: nn.Linear's default, for V_j and W_n.
+template <class M>
+void fill_uniform_fan_in(M& matrix, Index fan_in, std::mt19937_64& rng) {
+  const double limit = 1.0 / std::sqrt(static_cast<double>(fan_in));
+  for (Index c = 0; c < matrix.cols(); ++c)
+    for (Index i = 0; i < matrix.rows(); ++i)
+      matrix(i, c) = static_cast<typename M::Scalar>(uniform_symmetric(rng, limit));
+}
+
+template <class M>
+void write_matrix(std::ostream& out, const std::string& name, const M& matrix) {
+  out << "matrix " << name << ' ' << matrix.rows() << ' ' << matrix.cols() << "\n";
+  for (Index i = 0; i < matrix.rows(); ++i) {
+    for (Index c = 0; c < matrix.cols(); ++c) out << (c ? " " : "") << matrix(i, c);
+    out << "\n";
+  }
+}
+
+}  // namespace
+
+template <class T>
+EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed)
+    : skip_zero_(spec.skip_zero_inputs),
+      fuse_(spec.fuse_updates),
+      bias_(spec.bias ? 1 : 0),
+      input_dim_(shape.input_dim),
+      target_dim_(shape.target_dim),
+      regressor_dim_(shape.regressor_dim),
+      out_(shape.output_dim()),
+      phi_o_(spec.output_activation.get()),
+      phi_c_(spec.collab_activation.get()),
+      f_head_(spec.output_activation->slope_bound()),
+      f_collab_(spec.collab_activation->slope_bound()) {
+  const Index m = spec.layers();
+  std::mt19937_64 rng(seed);
+  layers_.resize(static_cast<std::size_t>(m));
+  Index fan_in = input_dim_;
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    L.units = spec.hidden[static_cast<std::size_t>(l)];
+    L.inputs = fan_in + bias_;
+    L.ld = (L.units + kRowPad - 1) / kRowPad * kRowPad;
+    L.sigma = spec.hidden_activations[static_cast<std::size_t>(l)].get();
+    L.W = Mat::Zero(L.ld, L.inputs);
+    const double limit = init_limit(spec.init, fan_in, L.units) * spec.init_scale[static_cast<std::size_t>(l)];
+    for (Index c = 0; c < L.inputs; ++c)
+      for (Index i = 0; i < L.units; ++i) L.W(i, c) = static_cast<T>(uniform_symmetric(rng, limit));
+    fan_in = L.units;
+  }
+  // Heads and the collaborative layer learn from the first step: nn.Linear's default.
+  for (Layer& L : layers_) {
+    L.V.resize(out_, L.units + bias_);
+    fill_uniform_fan_in(L.V, L.units, rng);
+    allocate_buffers(L);
+  }
+  Wn_.resize(out_, m * out_ + bias_);
+  fill_uniform_fan_in(Wn_, m * out_, rng);
+
+  for (auto& buffers : x_) {
+    buffers.resize(static_cast<std::size_t>(m + 1));
+    buffers[0] = Vec::Zero(input_dim_ + bias_);
+    for (Index l = 0; l < m; ++l) buffers[static_cast<std::size_t>(l + 1)] = Vec::Zero(layers_[l].units + bias_);
+    for (auto& x : buffers)
+      if (bias_) x[x.size() - 1] = T(1);
+  }
+  phi_ = Vec::Zero(m * out_ + bias_);
+  if (bias_) phi_[phi_.size() - 1] = T(1);
+  collab_z_ = Vec::Zero(out_);
+  collab_y_ = Vec::Zero(out_);
+  collab_step_ = Vec::Zero(out_);
+  target_ = Vec::Zero(target_dim_);
+  regressor_ = Vec::Zero(regressor_dim_);
+  prediction_ = Vec::Zero(target_dim_);
+  error_ = Vec::Zero(target_dim_);
+  errors_ = Mat::Zero(out_, m + 1);
+  gains_.assign(static_cast<std::size_t>(m + 1), 0.0);
+}
+
+template <class T>
+void EngineT<T>::allocate_buffers(Layer& L) {
+  L.z = Vec::Zero(L.ld);
+  L.ds = Vec::Zero(L.units);
+  L.pending_delta = Vec::Zero(L.ld);
+  L.head_z = Vec::Zero(out_);
+  L.gained_error = Vec::Zero(out_);
+  L.head_step = Vec::Zero(out_);
+  L.back = Vec::Zero(L.units);
+  L.vs = RowMat::Zero(out_, L.units);
+  const Index k = std::min(out_, L.units);
+  L.gram_t = Mat::Zero(k, k);
+  L.gram = Eigen::MatrixXd::Zero(k, k);
+  L.work_a = Eigen::MatrixXd::Zero(k, k);
+  L.work_b = Eigen::MatrixXd::Zero(k, k);
+  L.column_sq = Vec::Zero(L.units);
+  L.all_columns.resize(static_cast<std::size_t>(L.inputs));
+  for (Index c = 0; c < L.inputs; ++c) L.all_columns[static_cast<std::size_t>(c)] = c;
+  L.active_columns.assign(static_cast<std::size_t>(L.inputs), 0);
+}
+
+template <class T>
+Eigen::MatrixXd EngineT<T>::weights(const std::string& name) {
+  flush();
+  if (name == "Wn") return Wn_.template cast<double>();
+  if (name.size() >= 2 && (name[0] == 'W' || name[0] == 'V')) {
+    std::size_t j = 0;
+    try {
+      j = std::stoul(name.substr(1));
+    } catch (const std::exception&) {
+      j = 0;
+    }
+    if (j >= 1 && j <= layers_.size()) {
+      const Layer& L = layers_[j - 1];
+      if (name[0] == 'W') return L.W.topRows(L.units).template cast<double>();
+      return L.V.template cast<double>();
+    }
+  }
+  throw Error("collaborative learner: no weight matrix '" + name + "' (W1..W" + std::to_string(layers_.size()) +
+              ", V1..V" + std::to_string(layers_.size()) + ", Wn)");
+}
+
+template <class T>
+void EngineT<T>::save(std::ostream& out) {
+  flush();
+  out.precision(std::numeric_limits<T>::max_digits10);
+  out << "# colearn collaborative learner weights\n"
+      << "precision " << (sizeof(T) == 4 ? "float" : "double") << "\n"
+      << "bias " << (bias_ ? "true" : "false") << "\n"
+      << "input_dim " << input_dim_ << "\ntarget_dim " << target_dim_ << "\nregressor_dim " << regressor_dim_
+      << "\nhidden";
+  for (const Layer& L : layers_) out << ' ' << L.units;
+  out << "\n";
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& L = layers_[l];
+    write_matrix(out, "W" + std::to_string(l + 1), L.W.topRows(L.units));
+    write_matrix(out, "V" + std::to_string(l + 1), L.V);
+  }
+  write_matrix(out, "Wn", Wn_);
+}
+
+std::unique_ptr<Engine> make_engine(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed) {
+  if (spec.use_double) return std::make_unique<EngineT<double>>(spec, shape, seed);
+  return std::make_unique<EngineT<float>>(spec, shape, seed);
+}
+
+template class EngineT<float>;
+template class EngineT<double>;
+
+}  // namespace colearn::collaborative

@@ -1,0 +1,190 @@
+// EngineT: one sample of laws (14)-(16) (forward from step-k weights, errors, gains,
+// updates), predict(), and the deferred W_j update (fused into the next forward pass).
+#include "column_kernels.hpp"
+#include "engine_impl.hpp"
+
+namespace colearn::collaborative {
+
+template <class T>
+StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, Eigen::Ref<Eigen::VectorXd> diag) {
+  const Index m = static_cast<Index>(layers_.size());
+  cur_ ^= 1;
+  std::vector<Vec>& x = x_[cur_];
+  const std::vector<Vec>& x_pending = x_[cur_ ^ 1];
+  x[0].head(input_dim_) = sample.input.template cast<T>();
+
+  // Forward from step-k weights; the deferred update of step k-1 lands in the same pass.
+  bool finite = true;
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    forward_layer(L, x_pending[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
+    activate_layer(L, x[static_cast<std::size_t>(l + 1)], l);
+    finite = finite && L.z.allFinite();
+  }
+  forward_collab();
+  const double regressor_sq = output_errors(sample, diag);
+
+  // Gains (SPEC.md section 3): alpha d(k) per sub-system, then the collaborative layer.
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    const double alpha_d = sub_alpha_d(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l + 1)], g) *
+                           regressor_sq;
+    record(diag, l, decide_gain(g.l0, g.kappa, f_head_, alpha_d, g.norm != GainNorm::Off, alpha_d));
+  }
+  const double collab_alpha_d = g.alpha_n * static_cast<double>(phi_.squaredNorm()) * regressor_sq;
+  record(diag, m, decide_gain(g.l0, g.kappa, f_collab_, collab_alpha_d, g.norm != GainNorm::Off, collab_alpha_d));
+
+  // Laws (14)-(16), all from step-k values: delta_j uses V_j before its own update.
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    L.gained_error = static_cast<T>(gains_[static_cast<std::size_t>(l)]) * errors_.col(l);
+    finite = finite && L.gained_error.allFinite();
+    if (g.alpha > 0.0) {
+      L.back.noalias() = L.V.leftCols(L.units).transpose() * L.gained_error;
+      L.pending_delta.head(L.units) = static_cast<T>(g.alpha) * L.ds.cwiseProduct(L.back);
+      finite = finite && L.pending_delta.allFinite();
+    }
+  }
+  finite = finite && errors_.allFinite() && collab_z_.allFinite();
+  if (!finite) return StepStatus::NonFinite;
+
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    if (g.alpha > 0.0) {
+      L.pending = true;                                   // law (14), applied in the next pass
+      if (!fuse_) flush_layer(L, x[static_cast<std::size_t>(l)]);
+    }
+    if (g.alpha_v > 0.0) {                                // law (15)
+      L.head_step = static_cast<T>(g.alpha_v) * L.gained_error;
+      L.V.noalias() += L.head_step * x[static_cast<std::size_t>(l + 1)].transpose();
+    }
+  }
+  if (g.alpha_n > 0.0) {                                  // law (16)
+    collab_step_ = static_cast<T>(g.alpha_n * gains_[static_cast<std::size_t>(m)]) * errors_.col(m);
+    Wn_.noalias() += collab_step_ * phi_.transpose();
+  }
+  return StepStatus::Ok;
+}
+
+template <class T>
+double EngineT<T>::output_errors(const TrainingSample& sample, Eigen::Ref<Eigen::VectorXd>& diag) {
+  const Index m = static_cast<Index>(layers_.size());
+  target_ = sample.target.template cast<T>();
+  double regressor_sq = 1.0;
+  if (regressor_dim_ > 0) {
+    regressor_ = sample.regressor.template cast<T>();
+    regressor_sq = static_cast<double>(regressor_.squaredNorm());
+  }
+  for (Index o = 0; o <= m; ++o) {
+    const bool control = (o == m - 1) && sample.control_error != nullptr;
+    if (control) {
+      error_ = sample.control_error->template cast<T>();
+    } else if (regressor_dim_ > 0) {
+      const T* head = o < m ? phi_.data() + o * out_ : collab_y_.data();
+      prediction_.noalias() = Eigen::Map<const Mat>(head, target_dim_, regressor_dim_) * regressor_;
+      error_ = target_ - prediction_;
+    } else {
+      error_ = target_ - (o < m ? phi_.segment(o * out_, out_) : collab_y_.segment(0, out_));
+    }
+    diag[o * kDiagnosticsPerOutput + 4] = static_cast<double>(error_.squaredNorm());
+    if (regressor_dim_ > 0)
+      Eigen::Map<Mat>(errors_.col(o).data(), target_dim_, regressor_dim_).noalias() = error_ * regressor_.transpose();
+    else
+      errors_.col(o) = error_;
+  }
+  return regressor_sq;
+}
+
+template <class T>
+void EngineT<T>::predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) {
+  flush();
+  const Index m = static_cast<Index>(layers_.size());
+  std::vector<Vec>& x = x_[cur_];  // free: nothing is pending after flush()
+  x[0].head(input_dim_) = input.template cast<T>();
+  for (Index l = 0; l < m; ++l) {
+    Layer& L = layers_[static_cast<std::size_t>(l)];
+    forward_layer(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
+    activate_layer(L, x[static_cast<std::size_t>(l + 1)], l);
+    outputs.col(l) = phi_.segment(l * out_, out_).template cast<double>();
+  }
+  forward_collab();
+  outputs.col(m) = collab_y_.template cast<double>();
+}
+
+template <class T>
+void EngineT<T>::flush() {
+  for (std::size_t l = 0; l < layers_.size(); ++l)
+    if (layers_[l].pending) flush_layer(layers_[l], x_[cur_][l]);
+}
+
+template <class T>
+void EngineT<T>::forward_layer(Layer& L, const Vec& x_pending, const Vec& x) {
+  L.z.setZero();
+  const Index* cols = L.all_columns.data();
+  Index n = L.inputs;
+  if (skip_zero_) {  // the columns where something happens
+    Index* list = L.active_columns.data();
+    n = 0;
+    for (Index c = 0; c < L.inputs; ++c)
+      if (x[c] != T(0) || (L.pending && x_pending[c] != T(0))) list[n++] = c;
+    cols = list;
+  }
+  if (L.pending)
+    columns_pass<T, true, true>(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), L.z.data(),
+                                x.data());
+  else
+    columns_pass<T, false, true>(L.W.data(), L.ld, cols, n, nullptr, nullptr, L.z.data(), x.data());
+  L.pending = false;
+}
+
+template <class T>
+void EngineT<T>::flush_layer(Layer& L, const Vec& x_pending) {
+  const Index* cols = L.all_columns.data();
+  Index n = L.inputs;
+  if (skip_zero_) {
+    Index* list = L.active_columns.data();
+    n = 0;
+    for (Index c = 0; c < L.inputs; ++c)
+      if (x_pending[c] != T(0)) list[n++] = c;
+    cols = list;
+  }
+  columns_pass<T, true, false>(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), nullptr, nullptr);
+  L.pending = false;
+}
+
+template <class T>
+void EngineT<T>::activate_layer(Layer& L, Vec& x_next, Index l) {
+  auto s = x_next.head(L.units);
+  L.sigma->value(L.z.head(L.units), s);
+  L.sigma->derivative(L.z.head(L.units), s, L.ds);
+  L.head_z.noalias() = L.V * x_next;
+  phi_o_->value(L.head_z, phi_.segment(l * out_, out_));
+}
+
+template <class T>
+void EngineT<T>::forward_collab() {
+  collab_z_.noalias() = Wn_ * phi_;
+  phi_c_->value(collab_z_, collab_y_);
+}
+
+template <class T>
+void EngineT<T>::record(Eigen::Ref<Eigen::VectorXd>& diag, Index o, const GainDecision& d) {
+  gains_[static_cast<std::size_t>(o)] = d.gain;
+  const Index base = o * kDiagnosticsPerOutput;
+  diag[base + 0] = d.gain;
+  diag[base + 1] = d.bound;
+  diag[base + 2] = d.bound_active ? 1.0 : 0.0;
+  diag[base + 3] = d.margin;
+}
+
+// The entry points of this file, for both precisions (the class itself is instantiated
+// in engine_setup.cpp).
+#define COLEARN_ENGINE_STEP_INSTANTIATE(T)                                                                   \
+  template StepStatus EngineT<T>::step(const TrainingSample&, const PhaseGains&, Eigen::Ref<Eigen::VectorXd>); \
+  template void EngineT<T>::predict(const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Ref<Eigen::MatrixXd>);   \
+  template void EngineT<T>::flush();
+COLEARN_ENGINE_STEP_INSTANTIATE(float)
+COLEARN_ENGINE_STEP_INSTANTIATE(double)
+#undef COLEARN_ENGINE_STEP_INSTANTIATE
+
+}  // namespace colearn::collaborative
