@@ -25,14 +25,20 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
   const double regressor_sq = output_errors(sample, diag);
 
   // Gains (SPEC.md section 3): alpha d(k) per sub-system, then the collaborative layer.
+  GainInputs gain_in;
+  gain_in.l0 = g.l0;
+  gain_in.kappa = g.kappa;
+  gain_in.bounded = g.norm != GainNorm::Off;
+  gain_in.slope_bound = f_head_;
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
-    const double alpha_d = sub_alpha_d(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l + 1)], g) *
-                           regressor_sq;
-    record(diag, l, decide_gain(g.l0, g.kappa, f_head_, alpha_d, g.norm != GainNorm::Off, alpha_d));
+    gain_in.alpha_d = sub_alpha_d(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l + 1)], g) *
+                      regressor_sq;
+    record(diag, l, decide_gain(gain_in));
   }
-  const double collab_alpha_d = g.alpha_n * static_cast<double>(phi_.squaredNorm()) * regressor_sq;
-  record(diag, m, decide_gain(g.l0, g.kappa, f_collab_, collab_alpha_d, g.norm != GainNorm::Off, collab_alpha_d));
+  gain_in.slope_bound = f_collab_;
+  gain_in.alpha_d = g.alpha_n * static_cast<double>(phi_.squaredNorm()) * regressor_sq;
+  record(diag, m, decide_gain(gain_in));
 
   // Laws (14)-(16), all from step-k values: delta_j uses V_j before its own update.
   for (Index l = 0; l < m; ++l) {

@@ -7,17 +7,16 @@
 
 namespace colearn::collaborative {
 
-GainDecision decide_gain(double l0, double kappa, double slope_bound, double alpha_d, bool bounded,
-                         double alpha_d_margin) {
+GainDecision decide_gain(const GainInputs& in) {
   GainDecision g;
-  g.bound = alpha_d > 0.0 ? kappa * 2.0 / (slope_bound * alpha_d) : std::numeric_limits<double>::infinity();
-  if (bounded && g.bound < l0) {
+  g.bound = in.alpha_d > 0.0 ? in.kappa * 2.0 / (in.slope_bound * in.alpha_d) : std::numeric_limits<double>::infinity();
+  if (in.bounded && g.bound < in.l0) {
     g.gain = g.bound;
     g.bound_active = true;
   } else {
-    g.gain = l0;
+    g.gain = in.l0;
   }
-  g.margin = 1.0 - slope_bound * alpha_d_margin * g.gain / 2.0;
+  g.margin = 1.0 - in.slope_bound * in.alpha_d * g.gain / 2.0;
   return g;
 }
 

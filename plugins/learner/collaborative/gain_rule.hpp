@@ -17,12 +17,20 @@ struct GainDecision {
   double margin = 1.0;
 };
 
-/// L(k) = min(l0, kappa * 2 / (f_phiM * alpha_d)) when `bounded`, else l0.
-/// `alpha_d` is the product alpha * d(k) the bound uses (>= 0); `alpha_d_margin` the one
-/// the reported margin uses (the same unless the bound is off, where the margin still
-/// reports the true, spectral-norm condition so a user sees it fail).
-GainDecision decide_gain(double l0, double kappa, double slope_bound, double alpha_d, bool bounded,
-                         double alpha_d_margin);
+/// What the gain rule is told about one output at one step.
+struct GainInputs {
+  double l0 = 0.0;           // the phase's starting gain
+  double kappa = 0.0;        // the phase's safety factor in (0, 1)
+  bool bounded = true;       // false with `norm: off`: L = l0, unbounded
+  double slope_bound = 0.0;  // f_phiM of the output's activation
+  /// alpha * d(k) of this output (>= 0). With `norm: off` it is still computed with the
+  /// spectral bound, so the margin reports the true condition and a user sees it fail.
+  double alpha_d = 0.0;
+};
+
+/// L(k) = min(l0, kappa * 2 / (f_phiM * alpha_d)) when `bounded`, else l0, and the
+/// margin of the paper's condition for that L.
+GainDecision decide_gain(const GainInputs& in);
 
 /// Upper bound on lambda_max(G) = ||M||_2^2 for a symmetric positive semi-definite
 /// G = M M^T (k x k): lambda_max <= tr(G^q)^(1/q) with q = 2^squarings, since

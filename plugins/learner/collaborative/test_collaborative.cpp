@@ -381,22 +381,31 @@ TEST_CASE("collaborative: the online control error replaces e of the control out
 // --- the gain rule -------------------------------------------------------------------------
 
 TEST_CASE("collaborative: the condition check on constructed cases", "[learner][collaborative][gain]") {
+  auto decide = [](double l0, double kappa, double slope_bound, double alpha_d, bool bounded) {
+    GainInputs in;
+    in.l0 = l0;
+    in.kappa = kappa;
+    in.slope_bound = slope_bound;
+    in.alpha_d = alpha_d;
+    in.bounded = bounded;
+    return decide_gain(in);
+  };
   // f = 1/4, alpha d = 10: the bound is kappa 2 / (f alpha d) = 0.4 for kappa = 0.5.
-  GainDecision cut = decide_gain(1.0, 0.5, 0.25, 10.0, true, 10.0);
+  GainDecision cut = decide(1.0, 0.5, 0.25, 10.0, true);
   CHECK(cut.bound == Approx(0.4));
   CHECK(cut.gain == Approx(0.4));
   CHECK(cut.bound_active);
   CHECK(cut.margin == Approx(0.5));  // 1 - kappa
-  GainDecision loose = decide_gain(0.1, 0.5, 0.25, 10.0, true, 10.0);
+  GainDecision loose = decide(0.1, 0.5, 0.25, 10.0, true);
   CHECK(loose.gain == 0.1);
   CHECK_FALSE(loose.bound_active);
   CHECK(loose.margin == Approx(1.0 - 0.25 * 10.0 * 0.1 / 2.0));
-  GainDecision off = decide_gain(1.0, 0.5, 0.25, 10.0, false, 10.0);
+  GainDecision off = decide(1.0, 0.5, 0.25, 10.0, false);
   CHECK(off.gain == 1.0);
   CHECK(off.margin == Approx(-0.25));  // 2L/f - alpha d L^2 = 8 - 10 < 0: condition fails
-  GainDecision edge = decide_gain(0.8, 0.5, 0.25, 10.0, false, 10.0);  // L = 2/(f alpha d): margin 0
+  GainDecision edge = decide(0.8, 0.5, 0.25, 10.0, false);  // L = 2/(f alpha d): margin 0
   CHECK(edge.margin == Approx(0.0).margin(1e-15));
-  GainDecision frozen = decide_gain(0.01, 0.5, 1.0, 0.0, true, 0.0);
+  GainDecision frozen = decide(0.01, 0.5, 1.0, 0.0, true);
   CHECK(std::isinf(frozen.bound));
   CHECK(frozen.gain == 0.01);
   CHECK(frozen.margin == 1.0);
