@@ -125,7 +125,8 @@ TEST_CASE("duplicate keys and several documents are errors", "[config][node]") {
   CHECK(dup.where().str() == "d.yaml:3:1");
   CHECK_THAT(dup.message(), Catch::Contains("duplicate key 'seed' (first set at d.yaml:1:1)"));
   const LocatedError docs = located_error([] { load_yaml_string("a: 1\n---\nb: 2\n", "m.yaml"); });
-  CHECK_THAT(docs.message(), Catch::Contains("expected one YAML document, found 2"));
+  CHECK(docs.where().str() == "m.yaml:2:1");
+  CHECK_THAT(docs.message(), Catch::Contains("expected one YAML document, found a second one here"));
 }
 
 TEST_CASE("a missing file is an error naming it", "[config][node]") {

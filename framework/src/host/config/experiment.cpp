@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "host/config/limits.hpp"
 #include "host/config/suggest.hpp"
 #include "host/paths.hpp"
 #include "host/plugin/registry.hpp"
@@ -48,6 +49,15 @@ std::vector<std::string> split_dotted(const std::string& dotted) {
   }
 }
 
+// A dotted key of at most limits::kMaxKeyParts parts: deeper keys would make a tree
+// deeper than any file may be (and its copies recurse that deep).
+void check_key_parts(const std::string& dotted, const SourceLocation& where, const std::string& what) {
+  const std::size_t parts = static_cast<std::size_t>(std::count(dotted.begin(), dotted.end(), '.')) + 1;
+  if (parts > limits::kMaxKeyParts)
+    throw LocatedError(where, fmt::format("{} '{}' has {} dotted parts; at most {} are accepted (docs/limits.md)",
+                                          what, limits::excerpt(dotted), parts, limits::kMaxKeyParts));
+}
+
 // A dotted key every part of which is a non-empty name without spaces or '='.
 bool is_valid_dotted_key(const std::string& dotted) {
   if (dotted.empty()) return false;
@@ -58,6 +68,27 @@ bool is_valid_dotted_key(const std::string& dotted) {
         return false;
   }
   return true;
+}
+
+// Whether `path` is a regular file. A path the file system refuses (a name too long, a
+// loop of links, no permission) is an error located at `where`, not a filesystem_error.
+bool is_file(const fs::path& path, const SourceLocation& where) {
+  std::error_code ec;
+  const bool regular = fs::is_regular_file(path, ec);
+  // A missing file (or a part of its path that is a file) is simply not a file here.
+  if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory)
+    throw LocatedError(where, fmt::format("cannot use the file '{}': {}", limits::excerpt(path.string()), ec.message()));
+  return regular;
+}
+
+// The path made absolute with symbolic links resolved as far as they exist; as given
+// (made absolute) if the file system refuses it.
+fs::path resolved_path(const fs::path& path) {
+  std::error_code ec;
+  fs::path absolute = fs::absolute(path, ec);
+  if (ec) return path.lexically_normal();
+  fs::path canonical = fs::weakly_canonical(absolute, ec);
+  return ec ? absolute.lexically_normal() : canonical;
 }
 
 // Sets `dotted` in `root`, creating the maps on the way. An existing non-map on the way
@@ -101,6 +132,10 @@ struct Composer {
   std::map<std::string, GroupOverride> group_overrides;
   std::vector<fs::path> chain;         // files being composed, outermost first (cycle check)
   std::vector<std::string> chain_names;
+  std::size_t files_read = 0;          // for limits::kMaxComposedFiles
+  std::size_t values_read = 0;         // for limits::kMaxYamlValues
+
+  Node load_counted(const fs::path& file, const SourceLocation& included_from);
 
   Node compose_file(const fs::path& file, const SourceLocation& included_from);
   fs::path find_group_file(const std::string& group, const std::string& option, const SourceLocation& where) const;
@@ -108,8 +143,8 @@ struct Composer {
 
 std::vector<fs::path> conf_search_dirs(const fs::path& top_dir) {
   std::vector<fs::path> dirs;
-  const fs::path repo_experiments = fs::weakly_canonical(fs::path(COLEARN_SOURCE_DIR) / "experiments");
-  fs::path dir = fs::weakly_canonical(fs::absolute(top_dir));
+  const fs::path repo_experiments = resolved_path(fs::path(COLEARN_SOURCE_DIR) / "experiments");
+  fs::path dir = resolved_path(top_dir);
   bool reached_repo = false;
   while (true) {
     dirs.push_back(dir / "conf");
@@ -131,7 +166,7 @@ fs::path Composer::find_group_file(const std::string& group, const std::string& 
   if (fs::path(stem).extension() == ".yaml") stem = fs::path(stem).replace_extension().string();
   for (const auto& dir : conf_dirs) {
     const fs::path candidate = dir / group / (stem + ".yaml");
-    if (fs::is_regular_file(candidate)) return candidate;
+    if (is_file(candidate, where)) return candidate;
   }
   std::set<std::string> available;
   std::vector<std::string> searched;
@@ -143,15 +178,42 @@ fs::path Composer::find_group_file(const std::string& group, const std::string& 
       if (entry.path().extension() == ".yaml") available.insert(entry.path().stem().string());
   }
   const std::vector<std::string> names(available.begin(), available.end());
-  throw LocatedError(where, fmt::format("no option '{}' for config group '{}'{}; {} (searched {})", option, group,
+  throw LocatedError(where, fmt::format("no option '{}' for config group '{}'{}; {} (searched {})",
+                                        limits::excerpt(option), limits::excerpt(group),
                                         did_you_mean(stem, names),
                                         names.empty() ? "this group has no options"
                                                       : "available: " + join_names(names),
                                         join_names(searched)));
 }
 
+std::size_t count_values(const Node& node) {
+  std::size_t n = 1;
+  for (const auto& item : node.items) n += count_values(item);
+  for (const auto& entry : node.entries) n += count_values(entry.second);
+  return n;
+}
+
+// One file of the composition, counted against the composition's limits.
+Node Composer::load_counted(const fs::path& file, const SourceLocation& included_from) {
+  if (++files_read > limits::kMaxComposedFiles)
+    throw LocatedError(included_from, fmt::format("this composition reads more than {} files (counting a file "
+                                                  "included twice twice); at most {} are read (docs/limits.md)",
+                                                  limits::kMaxComposedFiles, limits::kMaxComposedFiles));
+  if (chain.size() >= limits::kMaxIncludeDepth)
+    throw LocatedError(included_from, fmt::format("defaults are nested more than {} files deep here; at most {} "
+                                                  "(docs/limits.md)",
+                                                  limits::kMaxIncludeDepth, limits::kMaxIncludeDepth));
+  Node root = load_yaml_file(file.string());
+  values_read += count_values(root);
+  if (values_read > limits::kMaxYamlValues)
+    throw LocatedError(root.where, fmt::format("the files of this composition hold more than {} values together; "
+                                               "at most {} are accepted (docs/limits.md)",
+                                               limits::kMaxYamlValues, limits::kMaxYamlValues));
+  return root;
+}
+
 Node Composer::compose_file(const fs::path& file, const SourceLocation& included_from) {
-  const fs::path canonical = fs::weakly_canonical(fs::absolute(file));
+  const fs::path canonical = resolved_path(file);
   for (std::size_t i = 0; i < chain.size(); ++i) {
     if (chain[i] == canonical) {
       std::string cycle;
@@ -159,7 +221,7 @@ Node Composer::compose_file(const fs::path& file, const SourceLocation& included
       throw LocatedError(included_from, "defaults cycle: " + cycle + file.string());
     }
   }
-  Node root = load_yaml_file(file.string());
+  Node root = load_counted(file, included_from);
   if (root.is_null()) {
     root.kind = Node::Kind::Map;
   } else if (!root.is_map()) {
@@ -193,15 +255,17 @@ Node Composer::compose_file(const fs::path& file, const SourceLocation& included
       }
       fs::path path = fs::path(item.scalar);
       if (path.is_relative()) path = file.parent_path() / path;
-      if (!fs::is_regular_file(path) && path.extension() != ".yaml") {
+      if (!is_file(path, item.where) && path.extension() != ".yaml") {
         fs::path with_extension = path;
         with_extension += ".yaml";
-        if (fs::is_regular_file(with_extension)) path = with_extension;
+        if (is_file(with_extension, item.where)) path = with_extension;
       }
-      if (!fs::is_regular_file(path))
-        throw LocatedError(item.where, fmt::format("{}: no such file '{}' (looked for {}{})", item_key, item.scalar,
-                                                   path.string(),
-                                                   path.extension() == ".yaml" ? "" : " and " + path.string() + ".yaml"));
+      if (!is_file(path, item.where)) {
+        const std::string looked = limits::excerpt(path.string());
+        throw LocatedError(item.where, fmt::format("{}: no such file '{}' (looked for {}{})", item_key,
+                                                   limits::excerpt(item.scalar), looked,
+                                                   path.extension() == ".yaml" ? "" : " and " + looked + ".yaml"));
+      }
       merge_into(result, compose_file(path.lexically_normal(), item.where));
     } else if (item.is_map() && item.entries.size() == 1) {
       const std::string& group = item.entries[0].first;
@@ -256,20 +320,26 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
   composer.top_dir = fs::path(path).parent_path();
   composer.conf_dirs = conf_search_dirs(composer.top_dir.empty() ? fs::path(".") : composer.top_dir);
 
+  if (overrides.size() > limits::kMaxOverrides)
+    throw LocatedError(SourceLocation{kCommandLine, first_override_index, 0},
+                       fmt::format("{} overrides; at most {} are accepted (docs/limits.md)", overrides.size(),
+                                   limits::kMaxOverrides));
   for (std::size_t i = 0; i < overrides.size(); ++i) {
     const std::string& text = overrides[i];
     const SourceLocation where{kCommandLine, first_override_index + static_cast<int>(i), 0};
     const std::size_t eq = text.find('=');
+    if (eq != std::string::npos) check_key_parts(text.substr(0, eq), where, "override key");
     if (eq == std::string::npos || eq == 0 || !is_valid_dotted_key(text.substr(0, eq)))
       throw LocatedError(where, fmt::format("expected KEY=VALUE (for example learner.params.l0=0.01 or "
                                             "learner=other_option), got '{}'",
-                                            text));
+                                            limits::excerpt(text)));
     key_overrides.push_back({text.substr(0, eq), text.substr(eq + 1), where});
     // A key without dots may name a defaults group; composition decides.
     if (key_overrides.back().key.find('.') == std::string::npos)
       composer.group_overrides[key_overrides.back().key] = GroupOverride{key_overrides.back().value, where, false};
   }
-  if (!fs::is_regular_file(path)) throw Error(fmt::format("no such experiment file '{}'", path));
+  if (!is_file(path, SourceLocation{path, 0, 0}))
+    throw Error(fmt::format("no such experiment file '{}'", limits::excerpt(path)));
 
   Node root = composer.compose_file(fs::path(path), SourceLocation{path, 0, 0});
   root.erase("defaults");  // consumed: config.yaml is the composed result
@@ -281,7 +351,8 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
     try {
       value = load_yaml_string(over.value, kCommandLine);
     } catch (const LocatedError& e) {
-      throw LocatedError(over.where, fmt::format("in override '{}={}': {}", over.key, over.value, e.message()));
+      throw LocatedError(over.where, fmt::format("in override '{}': {}", limits::excerpt(over.key + "=" + over.value),
+                                                 e.message()));
     }
     value.relocate(over.where);
     set_path(root, over.key, std::move(value), over.where);
@@ -363,7 +434,9 @@ std::string resolve_path(const std::string& value, const SourceLocation& where) 
     const bool from_file = !where.file.empty() && where.file.front() != '<';
     path = (from_file ? fs::path(where.file).parent_path() : fs::path()) / path;
   }
-  return fs::absolute(path).lexically_normal().string();
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path, ec);
+  return (ec ? path : absolute).lexically_normal().string();
 }
 
 PluginChoice read_plugin_choice(const Node& node, const std::string& section, bool plugin_required) {
@@ -407,6 +480,27 @@ std::vector<std::string> sibling_keys(const Node& root, const std::string& dotte
   return keys;
 }
 
+// Refuses a sweep of more than limits::kMaxSweepPoints points before anything is built
+// for its points (the product is checked as it grows, so it cannot overflow).
+void check_sweep_size(const Sweep& sweep) {
+  std::size_t points = std::max<std::size_t>(1, sweep.seeds.size());
+  bool too_many = points > limits::kMaxSweepPoints;
+  std::vector<std::string> shape;
+  for (const auto& axis : sweep.grid) {
+    shape.push_back(fmt::format("{} ({})", axis.second.size(), limits::excerpt(axis.first)));
+    too_many = too_many || axis.second.size() > limits::kMaxSweepPoints / points;
+    if (!too_many) points *= axis.second.size();
+  }
+  if (!sweep.seeds.empty()) shape.push_back(fmt::format("{} seeds", sweep.seeds.size()));
+  if (too_many) {
+    std::string product;
+    for (const auto& part : shape) product += (product.empty() ? "" : " x ") + part;
+    throw LocatedError(sweep.where, fmt::format("sweep: {} makes more than {} points, the most one sweep may have "
+                                                "(docs/limits.md)",
+                                                product, limits::kMaxSweepPoints));
+  }
+}
+
 Sweep read_sweep(const Node& node, const Node& root) {
   Sweep sweep;
   sweep.where = node.where;
@@ -415,11 +509,16 @@ Sweep read_sweep(const Node& node, const Node& root) {
     throw LocatedError(grid->where, "sweep.grid: expected a map of dotted config keys to lists of values, got " +
                                         grid->describe());
   if (const Node* grid = keys.get("grid"); grid && grid->is_map()) {
+    if (grid->entries.size() > limits::kMaxSweepAxes)
+      throw LocatedError(grid->where, fmt::format("sweep.grid: {} keys; at most {} are accepted (docs/limits.md)",
+                                                  grid->entries.size(), limits::kMaxSweepAxes));
     for (std::size_t i = 0; i < grid->entries.size(); ++i) {
       const auto& [key, values] = grid->entries[i];
       const SourceLocation& key_at = i < grid->key_where.size() ? grid->key_where[i] : grid->where;
+      check_key_parts(key, key_at, "sweep.grid key");
       if (!is_valid_dotted_key(key))
-        throw LocatedError(key_at, fmt::format("sweep.grid: expected a dotted config key, got '{}'", key));
+        throw LocatedError(key_at, fmt::format("sweep.grid: expected a dotted config key, got '{}'",
+                                               limits::excerpt(key)));
       if (key == "sweep" || key.rfind("sweep.", 0) == 0)
         throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its own settings");
       if (!root.find_path(key)) {
@@ -431,11 +530,11 @@ Sweep read_sweep(const Node& node, const Node& root) {
         throw LocatedError(key_at,
                            fmt::format("sweep.grid: '{}' is not a key of the composed config{} (only keys written "
                                        "in the config can be swept: write it with its default value first)",
-                                       key, hint));
+                                       limits::excerpt(key), hint));
       }
       if (!values.is_sequence() || values.items.empty())
-        throw LocatedError(values.where, fmt::format("sweep.grid.{}: expected a non-empty list of values, got {}", key,
-                                                     values.describe()));
+        throw LocatedError(values.where, fmt::format("sweep.grid.{}: expected a non-empty list of values, got {}",
+                                                     limits::excerpt(key), values.describe()));
       sweep.grid.emplace_back(key, values.items);
     }
   }
@@ -447,6 +546,7 @@ Sweep read_sweep(const Node& node, const Node& root) {
       sweep.seeds.push_back(
           static_cast<std::uint64_t>(read_int(seeds->items[i], fmt::format("sweep.seeds[{}]", i), 0)));
   }
+  check_sweep_size(sweep);
   return sweep;
 }
 

@@ -2,17 +2,23 @@
 // say what was expected, deep merge, and rendering back to YAML.
 #include "host/config/node.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <unordered_map>
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
+
+#include "host/config/limits.hpp"
 
 namespace colearn::host::config {
 
@@ -255,7 +261,13 @@ bool operator==(const Node& a, const Node& b) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Building from yaml-cpp
+// Building from yaml-cpp's parse events
+//
+// The tree is built straight from YAML::Parser's events rather than through YAML::Load:
+// events carry every mark (keys included), depth and size are counted as they arrive, and
+// at most two documents are asked for. (yaml-cpp 0.7's LoadAll never ends on input such
+// as `,` or `[],`: the parser emits an empty document for a token it cannot use without
+// consuming it, jbeder/yaml-cpp#1040.)
 
 namespace {
 
@@ -264,54 +276,206 @@ SourceLocation location_of(const YAML::Mark& mark, const std::string& origin) {
   return SourceLocation{origin, mark.line + 1, mark.column + 1};
 }
 
-Node convert(const YAML::Node& yaml, const std::string& origin, const SourceLocation& fallback) {
-  Node node;
-  node.where = yaml.Mark().is_null() ? fallback : location_of(yaml.Mark(), origin);
-  switch (yaml.Type()) {
-    case YAML::NodeType::Undefined:
-    case YAML::NodeType::Null:
-      node.kind = Node::Kind::Null;
-      return node;
-    case YAML::NodeType::Scalar: {
-      node.kind = Node::Kind::Scalar;
-      node.scalar = yaml.Scalar();
-      const std::string& tag = yaml.Tag();
-      if (tag == "!" || tag == "tag:yaml.org,2002:str") {
-        node.quoted = true;  // quoted, block scalar (| or >), or !!str: always a string
-      } else if (tag != "?" && !tag.empty()) {
-        throw LocatedError(node.where, fmt::format("YAML tag '{}' is not supported here; expected a plain or "
-                                                   "quoted value",
-                                                   tag));
-      }
-      return node;
-    }
-    case YAML::NodeType::Sequence:
-      node.kind = Node::Kind::Sequence;
-      node.items.reserve(yaml.size());
-      for (const auto& item : yaml) node.items.push_back(convert(item, origin, node.where));
-      return node;
-    case YAML::NodeType::Map:
-      node.kind = Node::Kind::Map;
-      for (auto it = yaml.begin(); it != yaml.end(); ++it) {
-        const SourceLocation key_at = location_of(it->first.Mark(), origin);
-        if (!it->first.IsScalar())
-          throw LocatedError(key_at, "expected a plain key (a name), got a list or map as a key");
-        const std::string key = it->first.Scalar();
-        for (std::size_t i = 0; i < node.entries.size(); ++i)
-          if (node.entries[i].first == key)
-            throw LocatedError(key_at,
-                               fmt::format("duplicate key '{}' (first set at {})", key, node.key_where[i].str()));
-        Node value = convert(it->second, origin, key_at);
-        // yaml-cpp marks an empty value (`key:` then newline) at the next token; the key
-        // is the place a reader looks at.
-        if (value.is_null() && (value.where.line != key_at.line || value.where.line == 0)) value.where = key_at;
-        node.entries.emplace_back(key, std::move(value));
-        node.key_where.push_back(key_at);
-      }
-      return node;
+/// Thrown by the builder when the parser starts a second document.
+struct SecondDocument {
+  YAML::Mark mark;
+};
+
+// Errors about the tree (a list as a key, a duplicate key) are kept until the parse
+// ends, so that a syntax error later in the text, which explains more, is reported
+// instead; the limits on depth and size stop the parse at once.
+class TreeBuilder final : public YAML::EventHandler {
+ public:
+  explicit TreeBuilder(std::string origin) : origin_(std::move(origin)) {}
+
+  /// The document's tree (an empty document: null at its start), or the first error.
+  Node take_root() {
+    if (deferred_) throw *deferred_;
+    if (!has_root_) root_.where = SourceLocation{origin_, 1, 1};
+    return std::move(root_);
   }
-  return node;
-}
+  const YAML::Mark& document_start() const { return document_start_; }
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (started_) throw SecondDocument{mark};
+    started_ = true;
+    document_start_ = mark;
+  }
+  void OnDocumentEnd() override {}
+
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    Node node;
+    node.where = at(mark);
+    add(std::move(node), anchor, 1);
+  }
+
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto found = anchors_.find(anchor);
+    if (found == anchors_.end()) {
+      defer(LocatedError(at(mark), "an alias refers to the list or map that contains it; expected an alias to a "
+                                   "complete value"));
+      return;
+    }
+    const Anchored& target = found->second;
+    if (open_.size() + target.depth > limits::kMaxYamlDepth) too_deep(mark);
+    add(Node(target.node), YAML::NullAnchor, target.values);
+  }
+
+  void OnScalar(const YAML::Mark& mark, const std::string& tag, YAML::anchor_t anchor,
+                const std::string& value) override {
+    Node node;
+    node.kind = Node::Kind::Scalar;
+    node.where = at(mark);
+    node.scalar = value;
+    if (tag == "!" || tag == "tag:yaml.org,2002:str") {
+      node.quoted = true;  // quoted, block scalar (| or >), or !!str: always a string
+    } else if (tag != "?" && !tag.empty()) {
+      defer(LocatedError(node.where, fmt::format("YAML tag '{}' is not supported here; expected a plain or quoted "
+                                                 "value",
+                                                 limits::excerpt(tag))));
+    }
+    add(std::move(node), anchor, 1);
+  }
+
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    open(mark, Node::Kind::Sequence, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    open(mark, Node::Kind::Map, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  /// A list or map being filled; a map alternates between a key and its value.
+  struct Open {
+    Node node;
+    YAML::anchor_t anchor = YAML::NullAnchor;
+    std::size_t values_before = 0;  // values_ when it opened
+    bool has_key = false;           // map: a key was read, its value comes next
+    std::string key;
+    SourceLocation key_at;
+    std::unordered_map<std::string, std::size_t> key_index;  // map: key -> entry (duplicates)
+  };
+  struct Anchored {
+    Node node;
+    std::size_t values = 0;  // size with its own aliases expanded
+    std::size_t depth = 0;   // levels of lists and maps
+  };
+
+  SourceLocation at(const YAML::Mark& mark) const { return location_of(mark, origin_); }
+
+  [[noreturn]] void too_deep(const YAML::Mark& mark) const {
+    throw LocatedError(at(mark), fmt::format("lists and maps are nested more than {} deep here; at most {} levels "
+                                             "are accepted (docs/limits.md)",
+                                             limits::kMaxYamlDepth, limits::kMaxYamlDepth));
+  }
+
+  void count(std::size_t values, const SourceLocation& where) {
+    values_ += values;
+    if (values_ > limits::kMaxYamlValues)
+      throw LocatedError(where, fmt::format("more than {} values in one YAML document (aliases count as "
+                                               "often as they are used); at most {} are accepted (docs/limits.md)",
+                                               limits::kMaxYamlValues, limits::kMaxYamlValues));
+  }
+
+  void defer(LocatedError error) {
+    if (!deferred_) deferred_ = std::move(error);
+  }
+
+  void open(const YAML::Mark& mark, Node::Kind kind, YAML::anchor_t anchor) {
+    if (open_.size() >= limits::kMaxYamlDepth) too_deep(mark);
+    count(1, at(mark));
+    if (!open_.empty() && open_.back().node.is_map() && !open_.back().has_key)
+      defer(LocatedError(at(mark), "expected a plain key (a name), got a list or map as a key"));
+    Open frame;
+    frame.node.kind = kind;
+    frame.node.where = at(mark);
+    frame.anchor = anchor;
+    frame.values_before = values_ - 1;
+    open_.push_back(std::move(frame));
+  }
+
+  void close() {
+    Open frame = std::move(open_.back());
+    open_.pop_back();
+    if (deferred_) return;  // the tree is not used; only depth and size still count
+    remember(frame.anchor, frame.node, values_ - frame.values_before);
+    attach(std::move(frame.node));
+  }
+
+  void add(Node node, YAML::anchor_t anchor, std::size_t values) {
+    if (deferred_) {
+      count(values, node.where);
+      return;
+    }
+    const bool is_key = !open_.empty() && open_.back().node.is_map() && !open_.back().has_key;
+    if (is_key) {
+      Open& map = open_.back();
+      if (node.is_null()) return defer(LocatedError(node.where, "expected a plain key (a name), got an empty key"));
+      if (!node.is_scalar())
+        return defer(LocatedError(node.where, "expected a plain key (a name), got a list or map as a key"));
+      remember(anchor, node, 1);
+      const auto existing = map.key_index.find(node.scalar);
+      if (existing != map.key_index.end())
+        return defer(LocatedError(node.where, fmt::format("duplicate key '{}' (first set at {})",
+                                                          limits::excerpt(node.scalar),
+                                                          map.node.key_where[existing->second].str())));
+      map.has_key = true;
+      map.key = std::move(node.scalar);
+      map.key_at = node.where;
+      return;
+    }
+    count(values, node.where);
+    remember(anchor, node, values);
+    attach(std::move(node));
+  }
+
+  void remember(YAML::anchor_t anchor, const Node& node, std::size_t values) {
+    if (anchor == YAML::NullAnchor) return;
+    anchors_[anchor] = Anchored{node, values, depth_of(node)};
+  }
+
+  static std::size_t depth_of(const Node& node) {
+    std::size_t deepest = 0;
+    for (const auto& item : node.items) deepest = std::max(deepest, depth_of(item));
+    for (const auto& entry : node.entries) deepest = std::max(deepest, depth_of(entry.second));
+    return node.is_sequence() || node.is_map() ? deepest + 1 : 0;
+  }
+
+  void attach(Node node) {
+    if (open_.empty()) {
+      root_ = std::move(node);
+      has_root_ = true;
+      return;
+    }
+    Open& parent = open_.back();
+    if (parent.node.is_sequence()) {
+      parent.node.items.push_back(std::move(node));
+      return;
+    }
+    // yaml-cpp marks an empty value (`key:` then newline) at the next token; the key
+    // is the place a reader looks at.
+    if (node.is_null() && (node.where.line != parent.key_at.line || node.where.line == 0)) node.where = parent.key_at;
+    parent.key_index.emplace(parent.key, parent.node.entries.size());
+    parent.node.entries.emplace_back(std::move(parent.key), std::move(node));
+    parent.node.key_where.push_back(std::move(parent.key_at));
+    parent.has_key = false;
+  }
+
+  std::string origin_;
+  std::vector<Open> open_;
+  std::unordered_map<YAML::anchor_t, Anchored> anchors_;
+  std::size_t values_ = 0;
+  std::optional<LocatedError> deferred_;
+  Node root_;
+  bool has_root_ = false;
+  bool started_ = false;
+  YAML::Mark document_start_;
+};
 
 // yaml-cpp's messages name the construct it gave up on; add what would have been accepted.
 std::string explain_syntax_error(const std::string& msg) {
@@ -336,37 +500,76 @@ std::string explain_syntax_error(const std::string& msg) {
   return "YAML syntax error: " + msg;
 }
 
+/// The error for a second document: a real one after `---`, or a token the parser could
+/// not use (it then "starts" a document without consuming anything).
+LocatedError second_document_error(const std::string& text, const YAML::Mark& first, const YAML::Mark& second,
+                                   const std::string& origin) {
+  const SourceLocation where = location_of(second, origin);
+  const std::size_t pos = second.pos >= 0 ? static_cast<std::size_t>(second.pos) : text.size();
+  std::string rest = pos < text.size() ? text.substr(pos, text.find('\n', pos) - pos) : std::string();
+  if (!rest.empty() && rest.back() == '\r') rest.pop_back();
+  if (rest.rfind("---", 0) == 0)
+    return LocatedError(where, "expected one YAML document, found a second one here (remove the '---' separators)");
+  const std::string got = rest.empty() ? "more text" : "'" + limits::excerpt(rest, 20) + "'";
+  if (second.pos == first.pos)
+    return LocatedError(where, fmt::format("YAML syntax error: expected a value, got {} (quote text that starts with "
+                                           "a YAML indicator such as , [ ] {{ }} & * ! | > % @)",
+                                           got));
+  return LocatedError(where, fmt::format("YAML syntax error: expected the end of the document, got {}", got));
+}
+
 Node load_documents(const std::string& text, const std::string& origin) {
-  std::vector<YAML::Node> documents;
+  if (text.size() > limits::kMaxYamlBytes)
+    throw LocatedError(SourceLocation{origin, 0, 0},
+                       fmt::format("{} bytes of YAML; at most {} bytes (1 MiB) are read as configuration "
+                                   "(docs/limits.md)",
+                                   text.size(), limits::kMaxYamlBytes));
+  std::istringstream stream(text);
+  TreeBuilder builder(origin);
   try {
-    documents = YAML::LoadAll(text);
+    YAML::Parser parser(stream);
+    if (parser.HandleNextDocument(builder)) {
+      // Only asked to see whether another document starts: the builder throws when it does.
+      try {
+        parser.HandleNextDocument(builder);
+      } catch (const SecondDocument& second) {
+        throw second_document_error(text, builder.document_start(), second.mark, origin);
+      }
+    }
   } catch (const YAML::ParserException& e) {
+    // yaml-cpp's own recursion guard says only "bad file" (its DeepRecursion type is not
+    // exported); the builder's depth limit normally stops such input first.
+    if (e.msg == YAML::ErrorMsg::BAD_FILE)
+      throw LocatedError(location_of(e.mark, origin),
+                         fmt::format("YAML nested too deeply for the parser; at most {} levels of lists and maps are "
+                                     "accepted (docs/limits.md)",
+                                     limits::kMaxYamlDepth));
     throw LocatedError(location_of(e.mark, origin), explain_syntax_error(e.msg));
   } catch (const YAML::Exception& e) {
     throw LocatedError(location_of(e.mark, origin), "YAML error: " + e.msg);
   }
-  const SourceLocation start{origin, 1, 1};
-  if (documents.empty()) {
-    Node empty;
-    empty.where = start;
-    return empty;
-  }
-  if (documents.size() > 1)
-    throw LocatedError(location_of(documents[1].Mark(), origin),
-                       fmt::format("expected one YAML document, found {} (remove the '---' separators)",
-                                   documents.size()));
-  return convert(documents[0], origin, start);
+  return builder.take_root();
 }
 
 }  // namespace
 
 Node load_yaml_file(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status)) throw Error(fmt::format("cannot read config file '{}': it is a folder", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(fmt::format("cannot read config file '{}': {}", path, std::strerror(errno)));
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read one byte past the limit (not the whole file: it may be /dev/zero or a pipe).
+  std::string text(limits::kMaxYamlBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw Error(fmt::format("cannot read config file '{}': read error", path));
-  return load_documents(text.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > limits::kMaxYamlBytes)
+    throw LocatedError(SourceLocation{path, 0, 0},
+                       fmt::format("the file is larger than {} bytes (1 MiB), the most colearn reads as configuration "
+                                   "(docs/limits.md)",
+                                   limits::kMaxYamlBytes));
+  return load_documents(text, path);
 }
 
 Node load_yaml_string(const std::string& text, const std::string& origin) { return load_documents(text, origin); }
@@ -380,14 +583,17 @@ void merge_into(Node& base, const Node& over) {
     return;
   }
   base.key_where.resize(base.entries.size(), base.where);
+  // An index, so that merging two maps of n keys costs n, not n^2, lookups.
+  std::unordered_map<std::string, std::size_t> index;
+  for (std::size_t j = 0; j < base.entries.size(); ++j) index.emplace(base.entries[j].first, j);
   for (std::size_t i = 0; i < over.entries.size(); ++i) {
     const auto& [key, value] = over.entries[i];
     const SourceLocation& key_at = i < over.key_where.size() ? over.key_where[i] : over.where;
-    if (Node* existing = base.find(key)) {
-      merge_into(*existing, value);
-      for (std::size_t j = 0; j < base.entries.size(); ++j)
-        if (base.entries[j].first == key) base.key_where[j] = key_at;  // the last writer is the one to blame
+    if (const auto existing = index.find(key); existing != index.end()) {
+      merge_into(base.entries[existing->second].second, value);
+      base.key_where[existing->second] = key_at;  // the last writer is the one to blame
     } else {
+      index.emplace(key, base.entries.size());
       base.entries.emplace_back(key, value);
       base.key_where.push_back(key_at);
     }

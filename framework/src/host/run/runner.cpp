@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -40,35 +41,57 @@ HostContext host_context_for(const config::Experiment& experiment, const std::st
 
 namespace {
 
-void validate_one(const config::Experiment& experiment, const PluginRegistry& registry) {
+/// What validation already built, by the text of the sections it was built from: sweep
+/// points that differ elsewhere need no second learner or plant.
+struct ValidatedSections {
+  std::set<std::string> learners;
+  std::set<std::string> plants;
+};
+
+std::string section_key(const config::PluginChoice& choice, const config::Node& extra) {
+  return choice.plugin + "\n" + config::to_yaml(choice.params) + config::to_yaml(extra);
+}
+
+config::Node phases_node(const config::Experiment& experiment) {
+  const config::Node* schedule = experiment.resolved.find("schedule");
+  const config::Node* phases = schedule ? schedule->find("phases") : nullptr;
+  return phases ? *phases : config::Node{};
+}
+
+void validate_one(const config::Experiment& experiment, const PluginRegistry& registry, ValidatedSections& built) {
   const HostContext context = host_context_for(experiment, "");
   // A control task collects its own data (robot_log); a dataset section is optional there.
   if (experiment.task != "control" || !experiment.dataset.plugin.empty())
     resolve_plugin(experiment.dataset, PluginKind::Dataset, registry, context);
   const ResolvedPlugin learner = resolve_plugin(experiment.learner, PluginKind::Learner, registry, context);
   // Constructing the learner loads nothing but runs its own multi-parameter checks.
-  const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);
-  check_schedule_phases(*made, experiment.schedule.phases);
+  if (built.learners.insert(section_key(experiment.learner, phases_node(experiment))).second) {
+    const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);
+    check_schedule_phases(*made, experiment.schedule.phases);
+  }
   if (experiment.task == "control") {
     if (!experiment.plant)
       throw config::LocatedError(experiment.resolved.where, "task: control needs a 'plant:' section");
     const ResolvedPlugin plant = resolve_plugin(*experiment.plant, PluginKind::Plant, registry, context);
-    const auto made_plant = create_plugin<Plant>(plant, *experiment.plant, registry, context);
-    control::parse_control(experiment.control, made_plant->info().joints);
+    if (built.plants.insert(section_key(*experiment.plant, experiment.control)).second) {
+      const auto made_plant = create_plugin<Plant>(plant, *experiment.plant, registry, context);
+      control::parse_control(experiment.control, made_plant->info().joints);
+    }
   }
 }
 
 }  // namespace
 
 void validate_experiment(const config::Experiment& experiment, const PluginRegistry& registry) {
-  validate_one(experiment, registry);
+  ValidatedSections built;
+  validate_one(experiment, registry, built);
   if (experiment.sweep.empty()) return;
   // One check per grid cell: seeds change no types.
   std::size_t last_cell = static_cast<std::size_t>(-1);
   for (const SweepPoint& point : sweep_points(experiment)) {
     if (point.cell == last_cell) continue;
     last_cell = point.cell;
-    validate_one(point_experiment(experiment, point), registry);
+    validate_one(point_experiment(experiment, point), registry, built);
   }
 }
 

@@ -12,6 +12,7 @@
 #include <fmt/ranges.h>
 
 #include "colearn/error.hpp"
+#include "host/config/limits.hpp"
 #include "host/config/node.hpp"
 #include "host/run/interrupt.hpp"
 #include "host/run/metrics.hpp"
@@ -44,8 +45,17 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
   const auto& grid = experiment.sweep.grid;
   const bool seed_axis = !experiment.sweep.seeds.empty();
   const std::vector<std::uint64_t> seeds = seed_axis ? experiment.sweep.seeds : std::vector<std::uint64_t>{experiment.seed};
+  // parse_experiment refused larger sweeps; an Experiment made in code is checked here,
+  // before anything is allocated for its points.
   std::size_t cells = 1;
-  for (const auto& axis : grid) cells *= axis.second.size();
+  for (const auto& axis : grid) {
+    if (axis.second.empty() || axis.second.size() > config::limits::kMaxSweepPoints / cells)
+      throw Error(fmt::format("sweep: more than {} points, or an empty axis ({})", config::limits::kMaxSweepPoints,
+                              config::limits::excerpt(axis.first)));
+    cells *= axis.second.size();
+  }
+  if (seeds.size() > config::limits::kMaxSweepPoints / cells)
+    throw Error(fmt::format("sweep: more than {} points", config::limits::kMaxSweepPoints));
   const std::size_t total = cells * seeds.size();
   const int width = std::max<int>(3, static_cast<int>(std::to_string(total).size()));
 
@@ -89,13 +99,20 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
 }
 
 config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point) {
-  config::Node root = config::with_values(experiment.resolved, point.values);
-  for (std::size_t i = 0; i < root.entries.size(); ++i) {
-    if (root.entries[i].first != "sweep") continue;
-    root.entries.erase(root.entries.begin() + static_cast<std::ptrdiff_t>(i));
-    if (i < root.key_where.size()) root.key_where.erase(root.key_where.begin() + static_cast<std::ptrdiff_t>(i));
-    break;
+  // The root without its `sweep:` (which may hold thousands of values): copied per point.
+  const config::Node& resolved = experiment.resolved;
+  config::Node base;
+  base.kind = resolved.kind;
+  base.where = resolved.where;
+  base.scalar = resolved.scalar;
+  base.quoted = resolved.quoted;
+  base.items = resolved.items;
+  for (std::size_t i = 0; i < resolved.entries.size(); ++i) {
+    if (resolved.entries[i].first == "sweep") continue;
+    base.entries.push_back(resolved.entries[i]);
+    base.key_where.push_back(i < resolved.key_where.size() ? resolved.key_where[i] : resolved.where);
   }
+  config::Node root = config::with_values(base, point.values);
   config::Experiment parsed = config::parse_experiment(root, experiment.file);
   parsed.resolved = root;
   return parsed;
@@ -228,9 +245,6 @@ SweepOutcome sweep_outcome(const std::vector<SweepPoint>& points, const std::vec
 std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
                                       const std::string& parent, const RunOptions& options) {
   const std::vector<SweepPoint> points = sweep_points(experiment);
-  std::vector<config::Experiment> experiments;
-  experiments.reserve(points.size());
-  for (const SweepPoint& p : points) experiments.push_back(point_experiment(experiment, p));
 
   const RunFolder folder(create_unique_folder(
       parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
@@ -255,7 +269,9 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
         continue;
       }
       try {
-        results[i] = run_one(experiments[i], registry, folder.path(), points[i].name, false, interrupted);
+        // Made when it runs (validate_experiment checked it): only `jobs` configurations in memory.
+        results[i] = run_one(point_experiment(experiment, points[i]), registry, folder.path(), points[i].name, false,
+                             interrupted);
       } catch (const std::exception& error) {  // e.g. the folder could not be created
         results[i].status = RunStatus::Failed;
         results[i].message = error.what();
