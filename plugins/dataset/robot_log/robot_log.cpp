@@ -1,6 +1,7 @@
 // The `robot_log` dataset: Jacobian-learning samples from a robot log CSV, such as the one
 // the control task's data collection writes (host/control/collect.hpp) or one exported
 // from a real arm. See README.md.
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -38,72 +39,142 @@ struct LogTable {
   Eigen::MatrixXd rows;  // (samples x columns)
 };
 
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> cells;
+// Limits (docs/limits.md): work and memory are bounded by what a file of this size can
+// hold, and a line is refused before it is split if it cannot be one of the log's rows.
+constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;  // a 1 MiB header holds ~50,000 joints
+constexpr std::uintmax_t kMaxFileBytes = std::uintmax_t{1} << 30;
+
+/// Text quoted in a message: at most 40 characters, else its start and its length.
+std::string excerpt(const char* text, std::size_t size) {
+  if (size <= 40) return std::string(text, size);
+  return fmt::format("{}... ({} characters)", std::string(text, 40), size);
+}
+std::string excerpt(const std::string& text) { return excerpt(text.data(), text.size()); }
+
+/// Lines of at most kMaxLineBytes, without their '\n' (and '\r'), counted from 1.
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path) : path_(path), in_(path, std::ios::binary) {
+    if (!in_) throw Error(fmt::format("robot_log: cannot open '{}': {}", path, std::strerror(errno)));
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxFileBytes)
+      throw Error(fmt::format("{}: {} bytes; a robot log may have at most {} bytes (1 GiB, docs/limits.md)", path,
+                              size, kMaxFileBytes));
+  }
+
+  /// false at the end of the file.
+  bool next(std::string& line) {
+    if (!in_.good()) return false;
+    buffer_.resize(kMaxLineBytes + 2);
+    in_.getline(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    const std::size_t got = static_cast<std::size_t>(in_.gcount());
+    if (got == 0 && in_.eof()) return false;
+    ++number_;
+    if (in_.fail() && !in_.eof())  // the buffer filled before a '\n'
+      throw Error(fmt::format("{}:{}: the line is longer than {} bytes (1 MiB), the most a robot log line may have "
+                              "(docs/limits.md)",
+                              path_, number_, kMaxLineBytes));
+    if (in_.bad()) throw Error(fmt::format("{}:{}: read error", path_, number_));
+    std::size_t length = got - (in_.eof() ? 0 : 1);  // gcount counts the '\n' it extracted
+    if (length > 0 && buffer_[length - 1] == '\r') --length;
+    if (length > kMaxLineBytes)
+      throw Error(fmt::format("{}:{}: the line is longer than {} bytes (1 MiB), the most a robot log line may have "
+                              "(docs/limits.md)",
+                              path_, number_, kMaxLineBytes));
+    line.assign(buffer_.data(), length);
+    return true;
+  }
+  std::size_t number() const { return number_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  std::vector<char> buffer_;
+  std::size_t number_ = 0;
+};
+
+std::string column_name(std::size_t column, std::size_t joints) {
+  if (column == 0) return "t";
+  const std::size_t j = column - 1;
+  if (j < joints) return fmt::format("q{}", j);
+  if (j < 2 * joints) return fmt::format("q_dot{}", j - joints);
+  if (j < 2 * joints + 3) return fmt::format("x{}", j - 2 * joints);
+  return fmt::format("x_dot{}", j - 2 * joints - 3);
+}
+
+std::size_t count_cells(const std::string& line) {
+  return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+}
+
+/// The number of joints the header declares; refuses any other header, naming the first
+/// column that differs.
+std::size_t read_header(const std::string& path, const std::string& line) {
+  const char* const layout = "t,q0,..,q{r-1},q_dot0,..,q_dot{r-1},x0,x1,x2,x_dot0,x_dot1,x_dot2";
+  const std::size_t columns = count_cells(line);
+  if (columns < 9 || (columns - 7) % 2 != 0)
+    throw Error(fmt::format("{}:1: expected the header '{}' (2r + 7 columns for r joints, e.g. "
+                            "'t,q0,q1,q_dot0,q_dot1,x0,x1,x2,x_dot0,x_dot1,x_dot2'), got {} column{}: '{}'",
+                            path, layout, columns, columns == 1 ? "" : "s", excerpt(line)));
+  const std::size_t joints = (columns - 7) / 2;
   std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (comma == std::string::npos) return cells;
+  for (std::size_t c = 0; c < columns; ++c) {
+    const std::size_t comma = std::min(line.find(',', start), line.size());
+    const std::string expected = column_name(c, joints);
+    if (line.compare(start, comma - start, expected) != 0)
+      throw Error(fmt::format("{}:1: expected the header '{}'; column {} of {} ({} joints) should be '{}', got '{}'",
+                              path, layout, c + 1, columns, joints, expected,
+                              excerpt(line.data() + start, comma - start)));
     start = comma + 1;
+  }
+  return joints;
+}
+
+/// Appends the `columns` numbers of one data line to `values`; the count is checked
+/// before anything is parsed.
+void read_row(const std::string& path, std::size_t line_number, const std::string& line, std::size_t columns,
+              std::size_t joints, std::vector<double>& values) {
+  const std::size_t cells = count_cells(line);
+  if (cells != columns)
+    throw Error(fmt::format("{}:{}: expected {} comma-separated values (as in the header), got {}", path, line_number,
+                            columns, cells));
+  const char* cell = line.c_str();
+  for (std::size_t c = 0; c < columns; ++c) {
+    const char* cell_end = std::strchr(cell, ',');
+    if (cell_end == nullptr) cell_end = line.c_str() + line.size();
+    char* end = nullptr;
+    errno = 0;
+    // strtod stops at the comma (never part of a number); a cell is valid only if all of it was read.
+    const double v = cell == cell_end ? NAN : std::strtod(cell, &end);
+    if (cell == cell_end || end != cell_end || errno == ERANGE || !std::isfinite(v))
+      throw Error(fmt::format("{}:{}: column {} ('{}'): expected a finite number, got '{}'", path, line_number, c + 1,
+                              column_name(c, joints), excerpt(cell, static_cast<std::size_t>(cell_end - cell))));
+    values.push_back(v);
+    cell = cell_end + 1;
   }
 }
 
-std::string expected_header(Eigen::Index joints) {
-  std::string h = "t";
-  for (const char* group : {"q", "q_dot"})
-    for (Eigen::Index j = 0; j < joints; ++j) h += fmt::format(",{}{}", group, j);
-  for (const char* group : {"x", "x_dot"})
-    for (int i = 0; i < 3; ++i) h += fmt::format(",{}{}", group, i);
-  return h;
-}
-
 LogTable read_log(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(fmt::format("robot_log: cannot open '{}': {}", path, std::strerror(errno)));
+  LineReader lines(path);
   std::string line;
-  if (!std::getline(in, line)) throw Error(fmt::format("{}:1: expected a header line, the file is empty", path));
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  const std::vector<std::string> header = split_commas(line);
-  // t, r joint angles, r joint velocities, 3 + 3 task values.
-  const Eigen::Index joints = (static_cast<Eigen::Index>(header.size()) - 7) / 2;
-  if (joints < 1 || line != expected_header(joints))
-    throw Error(fmt::format("{}:1: expected the header 't,q0,..,q{{r-1}},q_dot0,..,q_dot{{r-1}},x0,x1,x2,x_dot0,x_dot1,"
-                            "x_dot2' (e.g. '{}'), got '{}'",
-                            path, expected_header(3), line));
-  const std::size_t columns = header.size();
+  if (!lines.next(line)) throw Error(fmt::format("{}:1: expected a header line, the file is empty", path));
+  const std::size_t joints = read_header(path, line);
+  const std::size_t columns = 2 * joints + 7;
   std::vector<double> values;
-  std::size_t line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  while (lines.next(line)) {
     if (line.empty()) {
       // Only trailing empty lines are tolerated.
-      std::string rest;
-      while (std::getline(in, rest))
-        if (!rest.empty() && rest != "\r")
-          throw Error(fmt::format("{}:{}: empty line inside the data", path, line_number));
+      const std::size_t empty_line = lines.number();
+      while (lines.next(line))
+        if (!line.empty()) throw Error(fmt::format("{}:{}: empty line inside the data", path, empty_line));
       break;
     }
-    const std::vector<std::string> cells = split_commas(line);
-    if (cells.size() != columns)
-      throw Error(fmt::format("{}:{}: expected {} comma-separated values (as in the header), got {}", path,
-                              line_number, columns, cells.size()));
-    for (std::size_t c = 0; c < columns; ++c) {
-      const std::string& cell = cells[c];
-      char* end = nullptr;
-      errno = 0;
-      const double v = cell.empty() ? NAN : std::strtod(cell.c_str(), &end);
-      if (cell.empty() || end != cell.c_str() + cell.size() || errno == ERANGE || !std::isfinite(v))
-        throw Error(fmt::format("{}:{}: column {} ('{}'): expected a finite number, got '{}'", path, line_number,
-                                c + 1, header[c], cell));
-      values.push_back(v);
-    }
+    read_row(path, lines.number(), line, columns, joints, values);
   }
   const std::size_t samples = values.size() / columns;
   if (samples == 0) throw Error(fmt::format("{}: no data rows after the header", path));
   LogTable table;
-  table.joints = joints;
+  table.joints = static_cast<Eigen::Index>(joints);
   table.rows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
       values.data(), static_cast<Eigen::Index>(samples), static_cast<Eigen::Index>(columns));
   return table;

@@ -1,5 +1,6 @@
 // The robot_log dataset through the built plugin: splits, normalisation, and strict
 // refusals of malformed logs with FILE:LINE.
+#include <chrono>
 #include <string>
 
 #include <catch2/catch.hpp>
@@ -96,4 +97,54 @@ TEST_CASE("robot_log: malformed logs are refused with FILE:LINE and what was exp
     CHECK_THAT(e.what(), Catch::Contains("one value per joint of the log (2), got 1"));
   }
   CHECK_THROWS_WITH(make_plugin<Dataset>("robot_log"), Catch::Contains("file: expected the path"));
+}
+
+// Issue 11: a 100 MB header line took 67 s and 2.9 GB and was printed whole; a line of
+// 50 M commas took 29 s and 2.4 GB (every cell was built before the count was checked).
+TEST_CASE("robot_log: huge lines are refused at the line limit, quickly, with short messages", "[robot_log][limits]") {
+  TempDir tmp;
+  auto refused = [&](const std::string& name, const std::string& text) {
+    const std::string path = tmp.write(name, text);
+    const auto start = std::chrono::steady_clock::now();
+    std::string message;
+    try {
+      open(path);
+      FAIL("accepted " << name);
+    } catch (const colearn::Error& e) {
+      message = e.what();
+    }
+    CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 5.0);
+    CHECK(message.size() < 400);
+    return message;
+  };
+  const std::string long_header = refused("header.csv", "t," + std::string(8 << 20, 'q') + "\n0\n");
+  CHECK_THAT(long_header, Catch::StartsWith(tmp.file("header.csv") + ":1: the line is longer than 1048576 bytes"));
+  const std::string commas = refused("commas.csv", kHeader + std::string(8 << 20, ',') + "\n");
+  CHECK_THAT(commas, Catch::StartsWith(tmp.file("commas.csv") + ":2: the line is longer than 1048576 bytes"));
+
+  // Within the line limit: the count is checked before any cell is read.
+  const std::string many = refused("many.csv", kHeader + std::string(500000, ',') + "\n");
+  CHECK_THAT(many, Catch::Contains("many.csv:2: expected 11 comma-separated values (as in the header), got 500001"));
+  // A long header names the first wrong column and cuts the text.
+  std::string header = "t";
+  for (int j = 0; j < 20000; ++j) header += fmt::format(",q{}", j);
+  for (int j = 0; j < 20000; ++j) header += fmt::format(",q_dot{}", j);
+  header += ",x0,x1,x2,x_dot0,x_dot1,xdot2\n";
+  const std::string wrong = refused("wrong.csv", header + "0\n");
+  CHECK_THAT(wrong, Catch::Contains("column 40007 of 40007 (20000 joints) should be 'x_dot2', got 'xdot2'"));
+  const std::string cell = refused("cell.csv", kHeader + "0,1,2,3,4,5," + std::string(5000, '7') + "x,7,8,9,10\n");
+  CHECK_THAT(cell, Catch::Contains("column 7 ('x1'): expected a finite number, got '7777") &&
+                       Catch::Contains("(5001 characters)"));
+  const std::string few = refused("few.csv", "t,q0\n0,1\n");
+  CHECK_THAT(few, Catch::Contains("few.csv:1: expected the header") && Catch::Contains("got 2 columns: 't,q0'"));
+}
+
+TEST_CASE("robot_log: CRLF line ends and a last line without a newline are read", "[robot_log]") {
+  TempDir tmp;
+  std::string text = five_rows();
+  std::string crlf;
+  for (char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  crlf.resize(crlf.size() - 2);  // no line end after the last row
+  auto data = open(tmp.write("crlf.csv", crlf), {{"test_fraction", 0.0}});
+  CHECK(data->size(Split::Train) == 5);
 }
