@@ -4,15 +4,15 @@
 set(COLEARN_FIXTURE_PLUGIN_DIR ${PROJECT_BINARY_DIR}/tests/fixture_plugins)
 
 # colearn_add_fixture_plugin(<file stem> SOURCE <file> [DEFINITIONS <defs...>])
-# -fno-gnu-unique: a library with STB_GNU_UNIQUE symbols can never be unloaded, and the
-# lifetime test must see the unload happen.
+# -fno-gnu-unique (GCC only; clang emits no STB_GNU_UNIQUE symbols): a library with such
+# symbols can never be unloaded, and the lifetime test must see the unload happen.
 function(colearn_add_fixture_plugin stem)
   cmake_parse_arguments(ARG "" "SOURCE" "DEFINITIONS" ${ARGN})
   set(target colearn_fixture_${stem})
   add_library(${target} MODULE ${ARG_SOURCE})
   target_link_libraries(${target} PRIVATE colearn_sdk)
   target_compile_definitions(${target} PRIVATE ${ARG_DEFINITIONS})
-  target_compile_options(${target} PRIVATE -fno-gnu-unique)
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fno-gnu-unique>)
   set_target_properties(${target} PROPERTIES
     PREFIX "lib" OUTPUT_NAME fixture_${stem}
     LIBRARY_OUTPUT_DIRECTORY ${COLEARN_FIXTURE_PLUGIN_DIR}
@@ -32,7 +32,7 @@ colearn_add_fixture_plugin(throwing_specs SOURCE fixtures/broken_info.cpp DEFINI
 colearn_add_fixture_plugin(no_entry SOURCE fixtures/no_entry.cpp)
 colearn_add_fixture_plugin(unresolved_symbol SOURCE fixtures/unresolved_symbol.cpp)
 
-colearn_add_test(test_plugin_loader SOURCES test_registry.cpp test_listing.cpp)
+colearn_add_test(test_plugin_loader SOURCES test_registry.cpp test_listing.cpp test_malformed.cpp)
 target_compile_definitions(test_plugin_loader PRIVATE COLEARN_FIXTURE_PLUGIN_DIR="${COLEARN_FIXTURE_PLUGIN_DIR}")
 get_property(fixture_targets GLOBAL PROPERTY COLEARN_FIXTURE_TARGETS)
 add_dependencies(test_plugin_loader ${fixture_targets})

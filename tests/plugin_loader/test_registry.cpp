@@ -139,10 +139,9 @@ TEST_CASE("each handshake refusal names the file and what differed") {
   SECTION("not a shared library at all") {
     TempDir dir("loader_garbage");
     const std::string path = (dir.path / "libgarbage.so").string();
-    // Longer than an ELF header, so the dynamic linker reads it and rejects the magic.
+    // Refused by the ELF check before the dynamic linker sees it (test_malformed.cpp has more).
     std::ofstream(path) << std::string(256, 'x') << "\n";
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path + " cannot be loaded as a shared library: ") &&
-                                                 Contains("invalid ELF header"));
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path + " is not an ELF shared library"));
   }
   SECTION("missing file") {
     REQUIRE_THROWS_WITH(registry.load("/nonexistent/libnothing.so"),

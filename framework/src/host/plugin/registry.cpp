@@ -17,6 +17,7 @@
 
 #include "colearn/error.hpp"
 #include "host/paths.hpp"
+#include "host/plugin/elf_check.hpp"
 
 namespace colearn::host {
 
@@ -81,6 +82,10 @@ Attempt try_open(const std::string& path) {
   // Bind every symbol now (RTLD_NOW, still RTLD_LOCAL): a plugin with an unresolved
   // symbol is refused here with the loader's message, instead of killing the process
   // with "symbol lookup error" in the middle of a run.
+  // dlopen maps whatever the file claims: a library cut short would kill the process
+  // with SIGBUS inside dlopen. Refuse what is structurally broken before it gets there.
+  if (const std::string problem = shared_object_file_problem(path); !problem.empty())
+    return refuse(fmt::format("{} {}", path, problem));
   LibraryPtr library;
   try {
     library = std::make_shared<boost::dll::shared_library>(
