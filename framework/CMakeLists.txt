@@ -6,6 +6,9 @@ target_include_directories(colearn_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(colearn_sdk PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+# The SDK headers use C++17 (std::variant, inline variables): every user of the target,
+# in tree or out of tree through find_package(colearn), compiles as C++17 at least.
+target_compile_features(colearn_sdk PUBLIC cxx_std_17)
 set_target_properties(colearn_sdk PROPERTIES EXPORT_NAME sdk VERSION ${PROJECT_VERSION} SOVERSION 0)
 install(TARGETS colearn_sdk EXPORT colearnTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/colearn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

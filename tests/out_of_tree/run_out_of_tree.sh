@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
-# usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR
+# usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR [CXX CXX_FLAGS EXE_LDFLAGS MODULE_LDFLAGS]
 # Installs BUILD_DIR to a scratch prefix, builds example_plugin/ against the installed
-# package, and checks the installed colearn against it. Every step says what it checks;
-# the first failure stops the script with a message and exit status 1.
+# package (with colearn's compiler and flags), and checks the installed colearn against
+# it. Every step says what it checks; the first failure stops the script with a message
+# and exit status 1.
 set -euo pipefail
 build=$1 here=$2 cmake=$3 source=$4
+compiler_args=()
+[[ -n ${5:-} ]] && compiler_args+=("-DCMAKE_CXX_COMPILER=$5")
+[[ -n ${6:-} ]] && compiler_args+=("-DCMAKE_CXX_FLAGS=$6")
+[[ -n ${7:-} ]] && compiler_args+=("-DCMAKE_EXE_LINKER_FLAGS=$7")
+[[ -n ${8:-} ]] && compiler_args+=("-DCMAKE_MODULE_LINKER_FLAGS=$8")
 work=$build/tests/out_of_tree_work
 prefix=$work/prefix
 rm -rf "$work"
@@ -25,6 +31,9 @@ for f in include/colearn/plugin.hpp include/colearn/params.hpp lib/cmake/colearn
   [[ -f $prefix/$f ]] || fail "$f is not installed"
 done
 ls "$prefix"/lib/libcolearn_sdk.so* > /dev/null 2>&1 || fail "libcolearn_sdk is not installed in $prefix/lib"
+# The SDK headers need C++17; a compiler defaulting to C++14 (clang 14) must get it from the target.
+grep -q 'INTERFACE_COMPILE_FEATURES "cxx_std_17"' "$prefix/lib/cmake/colearn/colearnTargets.cmake" ||
+  fail "the installed colearn::sdk target does not require C++17 (INTERFACE_COMPILE_FEATURES cxx_std_17)"
 
 step "checking the installed binaries resolve their libraries inside $prefix"
 shopt -s nullglob
@@ -48,6 +57,7 @@ if grep -q "softsign" <<< "$listing"; then fail "softsign is listed before it wa
 
 step "building $here/example_plugin against the installed package"
 "$cmake" -S "$here/example_plugin" -B "$work/example" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$prefix" \
+  "${compiler_args[@]+"${compiler_args[@]}"}" \
   > "$work/example-configure.log" 2>&1 || { cat "$work/example-configure.log"; fail "configuring the example"; }
 grep -q "^colearn_DIR:PATH=$prefix/lib/cmake/colearn$" "$work/example/CMakeCache.txt" ||
   fail "find_package(colearn) did not use the installed package: $(grep colearn_DIR "$work/example/CMakeCache.txt")"

@@ -167,7 +167,10 @@ Reference read_reference(const std::string& file) {
   if (const config::Node* src = root.find("sources")) {
     require_map(*src, "sources");
     for (const auto& [row, cells] : src->entries) {
-      const bool known_row = std::any_of(ref.rows.begin(), ref.rows.end(), [&](const auto& r) { return r.first == row; });
+      // A named copy: lambdas may not capture structured bindings before C++20 (clang refuses).
+      const std::string& row_name = row;
+      const bool known_row =
+          std::any_of(ref.rows.begin(), ref.rows.end(), [&](const auto& r) { return r.first == row_name; });
       if (!known_row) throw config::LocatedError(cells.where, fmt::format("reference: sources: '{}' is not one of the rows", row));
       require_map(cells, "sources." + row);
       for (const auto& [column, spec] : cells.entries) {
