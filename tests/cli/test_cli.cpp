@@ -18,7 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "host/run/plots.hpp"
+#include "host/run/plots/plots.hpp"
 #include "test_plugins.hpp"
 
 extern char** environ;

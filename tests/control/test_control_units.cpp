@@ -7,11 +7,11 @@
 
 #include "finite_difference.hpp"
 #include "host/config/node.hpp"
-#include "host/control/chattering.hpp"
-#include "host/control/collect.hpp"
-#include "host/control/control_config.hpp"
-#include "host/control/tracking.hpp"
-#include "host/control/trajectory.hpp"
+#include "host/tasks/control/chattering.hpp"
+#include "host/tasks/control/collect.hpp"
+#include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/tracking.hpp"
+#include "host/tasks/control/trajectory.hpp"
 #include "test_plugins.hpp"
 
 using namespace colearn::host::control;

@@ -9,7 +9,7 @@
 #include "host/config/experiment.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/node.hpp"
-#include "host/run/sweep.hpp"
+#include "host/engine/sweep.hpp"
 #include "test_plugins.hpp"
 
 namespace limits = colearn::host::config::limits;

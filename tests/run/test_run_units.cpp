@@ -13,9 +13,9 @@
 #include <unistd.h>
 
 #include "colearn/error.hpp"
-#include "host/run/metrics.hpp"
-#include "host/run/random.hpp"
-#include "host/run/run_folder.hpp"
+#include "host/run/files/metrics_table.hpp"
+#include "host/run/training/random.hpp"
+#include "host/run/files/run_folder.hpp"
 #include "test_plugins.hpp"
 
 namespace fs = std::filesystem;

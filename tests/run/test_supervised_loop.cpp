@@ -10,8 +10,8 @@
 #include "colearn/dataset.hpp"
 #include "colearn/learner.hpp"
 #include "host/config/node.hpp"
-#include "host/run/evaluation.hpp"
-#include "host/run/supervised_loop.hpp"
+#include "host/run/training/evaluation.hpp"
+#include "host/run/training/training_loop.hpp"
 #include "test_plugins.hpp"
 
 using namespace colearn;

@@ -10,12 +10,12 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/experiment.hpp"
-#include "host/control/kinematics_cmd.hpp"
+#include "host/tasks/control/kinematics_command.hpp"
 #include "host/plugin/listing.hpp"
 #include "host/plugin/registry.hpp"
-#include "host/run/plugin_build.hpp"
-#include "host/run/report.hpp"
-#include "host/run/runner.hpp"
+#include "host/run/plugins/plugin_build.hpp"
+#include "host/report/report.hpp"
+#include "host/engine/runner.hpp"
 
 namespace {
 

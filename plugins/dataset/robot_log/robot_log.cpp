@@ -1,5 +1,5 @@
 // The `robot_log` dataset: Jacobian-learning samples from a robot log CSV, such as the one
-// the control task's data collection writes (host/control/collect.hpp) or one exported
+// the control task's data collection writes (host/tasks/control/collect.hpp) or one exported
 // from a real arm. See README.md.
 #include <algorithm>
 #include <cerrno>

@@ -1,6 +1,6 @@
 // What a task (supervised training, closed-loop control) gets from the runner: the parsed
 // experiment, the plugin registry, the run folder with its log, the interrupt flag, a
-// progress line, and the summary it fills. The runner (host/run/runner.cpp) creates the
+// progress line, and the summary it fills. The runner (host/engine/runner.cpp) creates the
 // folder, writes config.yaml, dispatches on `task:`, then writes summary.json and plots
 // whatever happened (completed, failed, interrupted, diverged).
 #pragma once
@@ -16,10 +16,10 @@
 #include "colearn/plugin.hpp"
 #include "host/config/experiment.hpp"
 #include "host/plugin/registry.hpp"
-#include "host/run/metrics.hpp"
-#include "host/run/progress.hpp"
-#include "host/run/run_folder.hpp"
-#include "host/run/run_log.hpp"
+#include "host/run/files/metrics_table.hpp"
+#include "host/run/console/progress.hpp"
+#include "host/run/files/run_folder.hpp"
+#include "host/run/files/run_log.hpp"
 
 namespace colearn::host::run {
 

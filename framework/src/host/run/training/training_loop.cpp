@@ -1,5 +1,5 @@
 // The supervised training loop: epochs over a dataset, one learner step per sample.
-#include "host/run/supervised_loop.hpp"
+#include "host/run/training/training_loop.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -13,9 +13,9 @@
 
 #include "colearn/error.hpp"
 #include "host/config/node.hpp"
-#include "host/run/evaluation.hpp"
-#include "host/run/plugin_build.hpp"
-#include "host/run/random.hpp"
+#include "host/run/training/evaluation.hpp"
+#include "host/run/plugins/plugin_build.hpp"
+#include "host/run/training/random.hpp"
 
 namespace colearn::host::run {
 

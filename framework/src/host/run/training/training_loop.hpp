@@ -16,7 +16,7 @@
 #include "colearn/dataset.hpp"
 #include "colearn/learner.hpp"
 #include "host/config/experiment.hpp"
-#include "host/run/metrics.hpp"
+#include "host/run/files/metrics_table.hpp"
 #include "host/run/run_context.hpp"
 
 namespace colearn::host::run {

@@ -1,4 +1,4 @@
-#include "host/run/evaluation.hpp"
+#include "host/run/training/evaluation.hpp"
 
 #include <limits>
 

@@ -1,5 +1,5 @@
 // run.log: one line per event, "2026-01-02T10:11:12+0100 info  message".
-#include "host/run/run_log.hpp"
+#include "host/run/files/run_log.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -7,7 +7,7 @@
 #include <unistd.h>
 
 #include "colearn/error.hpp"
-#include "host/run/run_folder.hpp"
+#include "host/run/files/run_folder.hpp"
 
 namespace colearn::host::run {
 

@@ -1,4 +1,4 @@
-#include "host/run/report.hpp"
+#include "host/report/report.hpp"
 
 #include <algorithm>
 #include <cmath>

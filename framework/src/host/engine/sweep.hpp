@@ -8,7 +8,7 @@
 
 #include "host/config/experiment.hpp"
 #include "host/plugin/registry.hpp"
-#include "host/run/runner.hpp"
+#include "host/engine/runner.hpp"
 
 namespace colearn::host::run {
 

@@ -1,4 +1,4 @@
-#include "host/run/summary.hpp"
+#include "host/run/files/summary.hpp"
 
 #include <cmath>
 

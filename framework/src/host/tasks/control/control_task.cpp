@@ -2,21 +2,21 @@
 // training of the learner on that log (the runner's supervised loop: pretrain, finetune),
 // (iii) closed-loop tracking of C1 per mode (frozen, online), (iv) tracking and
 // chattering measures into summary.json, tracking CSVs and plots. docs/robot.md.
-#include "host/control/control_task.hpp"
+#include "host/tasks/control/control_task.hpp"
 
 #include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "host/control/chattering.hpp"
-#include "host/control/collect.hpp"
-#include "host/control/control_config.hpp"
-#include "host/control/tracking.hpp"
-#include "host/run/plots.hpp"
-#include "host/run/plugin_build.hpp"
-#include "host/run/run_plots.hpp"
-#include "host/run/supervised_loop.hpp"
+#include "host/tasks/control/chattering.hpp"
+#include "host/tasks/control/collect.hpp"
+#include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/tracking.hpp"
+#include "host/run/plots/plots.hpp"
+#include "host/run/plugins/plugin_build.hpp"
+#include "host/run/plots/metric_plots.hpp"
+#include "host/run/training/training_loop.hpp"
 
 namespace colearn::host::control {
 

@@ -1,5 +1,5 @@
 // One run: folder, config.yaml, run.log, the task, plots, summary.json.
-#include "host/run/runner.hpp"
+#include "host/engine/runner.hpp"
 
 #include <chrono>
 #include <filesystem>
@@ -10,14 +10,14 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/node.hpp"
-#include "host/control/control_config.hpp"
-#include "host/control/control_task.hpp"
-#include "host/run/interrupt.hpp"
-#include "host/run/plugin_build.hpp"
-#include "host/run/run_plots.hpp"
-#include "host/run/summary.hpp"
-#include "host/run/supervised_loop.hpp"
-#include "host/run/sweep.hpp"
+#include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/control_task.hpp"
+#include "host/run/console/interrupt.hpp"
+#include "host/run/plugins/plugin_build.hpp"
+#include "host/run/plots/metric_plots.hpp"
+#include "host/run/files/summary.hpp"
+#include "host/run/training/training_loop.hpp"
+#include "host/engine/sweep.hpp"
 
 namespace colearn::host::run {
 

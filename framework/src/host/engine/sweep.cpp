@@ -1,5 +1,5 @@
 // Sweeps: expansion of grid x seeds, a thread pool over points, sweep.csv / sweep.md.
-#include "host/run/sweep.hpp"
+#include "host/engine/sweep.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -14,10 +14,10 @@
 #include "colearn/error.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/node.hpp"
-#include "host/run/interrupt.hpp"
-#include "host/run/metrics.hpp"
-#include "host/run/run_folder.hpp"
-#include "host/run/run_log.hpp"
+#include "host/run/console/interrupt.hpp"
+#include "host/run/files/metrics_table.hpp"
+#include "host/run/files/run_folder.hpp"
+#include "host/run/files/run_log.hpp"
 
 namespace colearn::host::run {
 

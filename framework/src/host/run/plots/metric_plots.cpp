@@ -1,10 +1,10 @@
-#include "host/run/run_plots.hpp"
+#include "host/run/plots/metric_plots.hpp"
 
 #include <fstream>
 #include <sstream>
 
-#include "host/run/plots.hpp"
-#include "host/run/run_folder.hpp"
+#include "host/run/plots/plots.hpp"
+#include "host/run/files/run_folder.hpp"
 
 namespace colearn::host::run {
 

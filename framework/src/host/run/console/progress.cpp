@@ -1,5 +1,5 @@
 // The terminal progress line. Formats into a fixed buffer: no allocation while training.
-#include "host/run/progress.hpp"
+#include "host/run/console/progress.hpp"
 
 #include <cstdio>
 

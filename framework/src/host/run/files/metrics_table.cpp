@@ -1,5 +1,5 @@
 // metrics.csv: the table and the per-epoch folding of learner diagnostics.
-#include "host/run/metrics.hpp"
+#include "host/run/files/metrics_table.hpp"
 
 #include <cmath>
 #include <limits>
@@ -8,7 +8,7 @@
 #include <fmt/ranges.h>
 
 #include "colearn/error.hpp"
-#include "host/run/run_folder.hpp"
+#include "host/run/files/run_folder.hpp"
 
 namespace colearn::host::run {
 

@@ -1,5 +1,5 @@
 // SIGINT/SIGTERM: first one requests a clean stop, a second one exits at once.
-#include "host/run/interrupt.hpp"
+#include "host/run/console/interrupt.hpp"
 
 #include <csignal>
 

@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 
 #include "colearn/plant.hpp"
-#include "host/control/control_config.hpp"
-#include "host/control/trajectory.hpp"
+#include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/trajectory.hpp"
 
 namespace colearn::host::control {
 

@@ -1,4 +1,4 @@
-#include "host/control/chattering.hpp"
+#include "host/tasks/control/chattering.hpp"
 
 #include <cmath>
 #include <complex>

@@ -1,4 +1,4 @@
-#include "host/control/tracking.hpp"
+#include "host/tasks/control/tracking.hpp"
 
 #include <cmath>
 

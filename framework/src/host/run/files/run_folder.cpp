@@ -1,5 +1,5 @@
 // Atomic file writes and never-overwriting run folders.
-#include "host/run/run_folder.hpp"
+#include "host/run/files/run_folder.hpp"
 
 #include <atomic>
 #include <cerrno>

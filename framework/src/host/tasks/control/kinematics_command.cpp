@@ -1,4 +1,4 @@
-#include "host/control/kinematics_cmd.hpp"
+#include "host/tasks/control/kinematics_command.hpp"
 
 #include <cstdlib>
 
@@ -8,7 +8,7 @@
 #include "colearn/error.hpp"
 #include "host/config/experiment.hpp"
 #include "host/plugin/registry.hpp"
-#include "host/run/plugin_build.hpp"
+#include "host/run/plugins/plugin_build.hpp"
 
 namespace colearn::host::control {
 

@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "host/config/node.hpp"
-#include "host/control/trajectory.hpp"
+#include "host/tasks/control/trajectory.hpp"
 
 namespace colearn::host::control {
 

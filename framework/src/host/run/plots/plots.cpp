@@ -1,6 +1,6 @@
 // gnuplot plots of CSV columns. The script is written to a temp file in the run folder
 // and run with posix_spawn (not system(), which would ignore SIGINT while it waits).
-#include "host/run/plots.hpp"
+#include "host/run/plots/plots.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -17,7 +17,7 @@
 
 #include <fmt/format.h>
 
-#include "host/run/run_folder.hpp"
+#include "host/run/files/run_folder.hpp"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-#include "host/control/control_config.hpp"
+#include "host/tasks/control/control_config.hpp"
 
 #include <cmath>
 

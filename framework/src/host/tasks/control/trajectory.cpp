@@ -1,4 +1,4 @@
-#include "host/control/trajectory.hpp"
+#include "host/tasks/control/trajectory.hpp"
 
 #include <cmath>
 

@@ -1,11 +1,11 @@
-#include "host/control/collect.hpp"
+#include "host/tasks/control/collect.hpp"
 
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "host/control/tracking.hpp"
-#include "host/run/random.hpp"
+#include "host/tasks/control/tracking.hpp"
+#include "host/run/training/random.hpp"
 
 namespace colearn::host::control {
 

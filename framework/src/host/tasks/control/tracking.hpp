@@ -11,9 +11,9 @@
 
 #include "colearn/learner.hpp"
 #include "colearn/plant.hpp"
-#include "host/control/control_config.hpp"
-#include "host/control/trajectory.hpp"
-#include "host/run/metrics.hpp"
+#include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/trajectory.hpp"
+#include "host/run/files/metrics_table.hpp"
 
 namespace colearn::host::control {
 
