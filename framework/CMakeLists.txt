@@ -1,11 +1,11 @@
 # The SDK runtime (what plugins link) and the host (loader, config, runs, CLI).
 
-add_library(colearn_sdk SHARED src/sdk/params.cpp)
+add_library(colearn_sdk SHARED src/sdk/params.cpp src/sdk/checkpoint.cpp)
 add_library(colearn::sdk ALIAS colearn_sdk)
 target_include_directories(colearn_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(colearn_sdk PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+target_link_libraries(colearn_sdk PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ZLIB::ZLIB)
 # The SDK headers use C++17 (std::variant, inline variables): every user of the target,
 # in tree or out of tree through find_package(colearn), compiles as C++17 at least.
 target_compile_features(colearn_sdk PUBLIC cxx_std_17)
