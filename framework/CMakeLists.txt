@@ -23,6 +23,23 @@ target_compile_definitions(colearn_host PUBLIC
   COLEARN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COLEARN_BUILD_PLUGIN_DIR="${COLEARN_PLUGIN_OUTPUT_DIR}")
 
+# Provenance (summary.json): the source commit at build time, the compiler and its flags.
+set(COLEARN_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(colearn_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${COLEARN_BUILD_INFO_DIR}/host/build_info.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${COLEARN_BUILD_INFO_DIR}/host/build_info.hpp
+  COMMENT "" VERBATIM)
+add_dependencies(colearn_host colearn_build_info)
+target_include_directories(colearn_host PRIVATE ${COLEARN_BUILD_INFO_DIR})
+string(TOUPPER "${CMAKE_BUILD_TYPE}" COLEARN_BUILD_TYPE_UPPER)
+get_directory_property(COLEARN_DIRECTORY_OPTIONS DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+string(REPLACE ";" " " COLEARN_DIRECTORY_OPTIONS "${COLEARN_DIRECTORY_OPTIONS}")
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${COLEARN_BUILD_TYPE_UPPER}} ${COLEARN_DIRECTORY_OPTIONS}"
+       COLEARN_FLAGS_TEXT)
+set_source_files_properties(src/host/run/files/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
+  "COLEARN_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";COLEARN_CXX_FLAGS=\"${COLEARN_FLAGS_TEXT}\";COLEARN_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+
 add_executable(colearn src/cli/main.cpp)
 target_link_libraries(colearn PRIVATE colearn_host)
 set_target_properties(colearn PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
