@@ -289,6 +289,8 @@ TEST_CASE("multirun: key=a,b,c and range() become sweep axes; without -m they ar
     CHECK_FALSE(colearn::host::config::sweep_values("[1, 2]"));
     CHECK_FALSE(colearn::host::config::sweep_values("{a: 1, b: 2}"));
     CHECK_FALSE(colearn::host::config::sweep_values("\"a,b\""));
+    CHECK_FALSE(colearn::host::config::sweep_values(","));
+    CHECK_FALSE(colearn::host::config::sweep_values("[],"));
     CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(1)"), Catch::Contains("expected 2 or 3 numbers"));
     CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(1,x)"), Catch::Contains("expected numbers"));
     CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(3,1)"), Catch::Contains("has no values"));

@@ -557,6 +557,9 @@ std::optional<std::vector<std::string>> sweep_values(const std::string& value) {
   }
   if (parts.empty()) return std::nullopt;
   parts.push_back(trim(current));
+  // "a,,b" or "[]," is not a list of values (the YAML parser then says what is wrong).
+  for (const std::string& part : parts)
+    if (part.empty()) return std::nullopt;
   return parts;
 }
 
@@ -823,7 +826,8 @@ Sweep read_sweep(const Node& node, const Node& root) {
       throw LocatedError(labels->where, "sweep.labels: expected a map of grid keys to lists of names, got " +
                                             labels->describe());
     for (std::size_t i = 0; i < labels->entries.size(); ++i) {
-      const auto& [key, names] = labels->entries[i];
+      const std::string& key = labels->entries[i].first;
+      const Node& names = labels->entries[i].second;
       const SourceLocation& key_at = i < labels->key_where.size() ? labels->key_where[i] : labels->where;
       const auto axis = std::find_if(sweep.grid.begin(), sweep.grid.end(), [&](const auto& a) { return a.first == key; });
       if (axis == sweep.grid.end())

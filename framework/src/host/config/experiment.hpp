@@ -122,7 +122,7 @@ LocatedError locate_config_error(const ConfigError& error, const Params& params,
 
 /// The values of a multirun override: "a,b,c" (commas outside brackets, braces and
 /// quotes) or range(START, STOP[, STEP]) as Python's (STOP excluded); nothing for a single
-/// value. Throws colearn::Error for a malformed range.
+/// value (also when a part is empty: "a,,b"). Throws colearn::Error for a malformed range.
 std::optional<std::vector<std::string>> sweep_values(const std::string& value);
 
 /// One point of a sweep: the experiment root with grid values and seed substituted.
