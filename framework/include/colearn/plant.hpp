@@ -18,6 +18,9 @@ struct PlantInfo {
   Eigen::Index task_dim = 0;   // size of x (3: end-effector position)
   double sample_period = 0.0;  // s
   std::vector<std::string> joint_names;  // active joints, size r
+  /// Whole periods between apply(q_dot_cmd) and the period in which that command acts
+  /// (0: it acts over the very next period). Closed-loop learners size their gains by it.
+  int command_latency_steps = 0;
 };
 
 /// What the plant's sensors report at the current step (noise included).

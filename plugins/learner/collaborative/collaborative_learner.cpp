@@ -48,6 +48,16 @@ void CollaborativeLearner::setup(const ProblemShape& shape, std::uint64_t seed) 
                             true});
     diagnostics_.push_back({"sq_error_" + o, Aggregate::Mean, "||e(k)||^2 of " + o, false});
   }
+  // A delayed loop gets its own certificate per output, after the others (the paper's
+  // margin says nothing of the loop; docs/delay-aware-gain.md).
+  if (online_loop_delay(spec_, shape) > 0)
+    for (const std::string& o : names)
+      diagnostics_.push_back({"loop_margin_" + o, Aggregate::Min,
+                              "1 - f_phiM alpha d(k) l(k) / q*(d) of " + o +
+                                  " online (q*(d) = 2 cos(d pi/(2d+1)), d the loop delay): > 0 certifies the "
+                                  "delayed closed loop; offline phases have no loop and report margin_" + o,
+                              true});
+  gains_ = resolved_phase_gains(spec_, shape);
   engine_ = make_engine(spec_, shape, seed);
 }
 
@@ -89,7 +99,7 @@ StepStatus CollaborativeLearner::step(const TrainingSample& sample, Eigen::Ref<E
     throw Error(size_message("control_error", shape_.target_dim, sample.control_error->size()));
   const Index want = static_cast<Index>(diagnostics_.size());
   if (diagnostics_out.size() != want) throw Error(size_message("diagnostics_out", want, diagnostics_out.size()));
-  return engine_->step(sample, spec_.phases[static_cast<std::size_t>(phase_)], diagnostics_out);
+  return engine_->step(sample, gains_[static_cast<std::size_t>(phase_)], diagnostics_out);
 }
 
 void CollaborativeLearner::predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) {
@@ -105,25 +115,6 @@ void CollaborativeLearner::predict(const Eigen::Ref<const Eigen::VectorXd>& inpu
 void CollaborativeLearner::save(std::ostream& out) const {
   if (!engine_) throw Error("collaborative learner: save() before setup()");
   engine_->save(out);  // flushes deferred updates: logically const
-}
-
-void CollaborativeLearner::save_state(CheckpointWriter& out) const {
-  if (!engine_) throw Error("collaborative learner: save_state() before setup()");
-  engine_->save_state(out);  // flushes deferred updates: the same later numbers, logically const
-  out.put_string("phase", kPhaseNames[static_cast<int>(phase_)]);
-}
-
-void CollaborativeLearner::load_state(const CheckpointReader& in, StateScope scope) {
-  if (!engine_) throw Error("collaborative learner: load_state() before setup()");
-  engine_->load_state(in, scope);
-  if (scope != StateScope::Everything) return;
-  const std::string phase = in.get_string("phase");
-  for (int p = 0; p < 3; ++p)
-    if (phase == kPhaseNames[p]) {
-      phase_ = static_cast<PhaseId>(p);
-      return;
-    }
-  in.fail("unknown phase '" + phase + "' in the collaborative state");
 }
 
 Eigen::MatrixXd CollaborativeLearner::weights(const std::string& name) const {

@@ -14,6 +14,7 @@
 // the weights and every buffer; step() and predict() allocate nothing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -45,11 +46,6 @@ class CollaborativeLearner final : public Learner {
   StepStatus step(const TrainingSample& sample, Eigen::Ref<Eigen::VectorXd> diagnostics_out) override;
   void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) override;
   void save(std::ostream& out) const override;
-  bool has_state() const override { return true; }
-  /// The weights (engine) and the phase.
-  void save_state(CheckpointWriter& out) const override;
-  /// Scope Everything also restores the phase; Weights leaves it to begin_phase().
-  void load_state(const CheckpointReader& in, StateScope scope) override;
 
   const CollaborativeSpec& spec() const { return spec_; }
   PhaseId phase() const { return phase_; }
@@ -61,6 +57,7 @@ class CollaborativeLearner final : public Learner {
  private:
   CollaborativeSpec spec_;
   ProblemShape shape_;
+  std::array<PhaseGains, 3> gains_;  // spec_.phases resolved for shape_ (the online loop's limits)
   PhaseId phase_ = PhaseId::Finetune;
   std::vector<DiagnosticSpec> diagnostics_;
   std::unique_ptr<Engine> engine_;

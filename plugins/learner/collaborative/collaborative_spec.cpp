@@ -5,6 +5,7 @@
 #include <string>
 
 #include "colearn/error.hpp"
+#include "gain_rule.hpp"
 
 namespace colearn::collaborative {
 
@@ -62,8 +63,33 @@ ParamSpecs collaborative_param_specs() {
                     .min(0)
                     .max(30));
   }
+  s.push_back(ParamSpec::string("online.delay_steps", "auto",
+                                "loop delay d (steps) of the closed-loop condition q <= q*(d) certified online: "
+                                "a whole number >= 0, or auto (the plant's command latency)"));
+  s.push_back(ParamSpec::boolean("online.delay_aware", false,
+                                 "bound the online gains by kappa q*(d) (closed loop) instead of kappa 2 (the paper)"));
   return s;
 }
+
+namespace {
+
+/// `online.delay_steps`: "auto" or a whole number of steps in [0, 1000].
+std::optional<int> parse_delay_steps(const std::string& text) {
+  if (text == "auto") return std::nullopt;
+  std::size_t used = 0;
+  long value = -1;
+  try {
+    value = std::stol(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  const bool digits_only = text.find_first_not_of("0123456789") == std::string::npos;
+  if (text.empty() || !digits_only || used != text.size() || value < 0 || value > 1000)
+    throw ConfigError("online.delay_steps", "a whole number of steps in [0, 1000] or 'auto', got '" + text + "'");
+  return static_cast<int>(value);
+}
+
+}  // namespace
 
 CollaborativeSpec spec_from_params(const Params& params) {
   CollaborativeSpec spec;
@@ -118,7 +144,21 @@ CollaborativeSpec spec_from_params(const Params& params) {
                                               "alpha_v is 0: the convergence argument (eq. 31) pairs the W_j "
                                               "update with the head update");
   }
+  spec.online_delay_steps = parse_delay_steps(params.get_string("online.delay_steps"));
+  spec.online_delay_aware = params.get_bool("online.delay_aware");
   return spec;
+}
+
+int online_loop_delay(const CollaborativeSpec& spec, const ProblemShape& shape) {
+  return spec.online_delay_steps.value_or(shape.loop_delay_steps);
+}
+
+std::array<PhaseGains, 3> resolved_phase_gains(const CollaborativeSpec& spec, const ProblemShape& shape) {
+  std::array<PhaseGains, 3> gains = spec.phases;
+  PhaseGains& online = gains[static_cast<std::size_t>(PhaseId::Online)];
+  online.loop_limit = delay_stability_limit(online_loop_delay(spec, shape));
+  if (spec.online_delay_aware) online.stability_limit = online.loop_limit;
+  return gains;
 }
 
 }  // namespace colearn::collaborative

@@ -3,11 +3,13 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "colearn/activation.hpp"
+#include "colearn/learner.hpp"
 #include "colearn/params.hpp"
 
 namespace colearn::collaborative {
@@ -37,6 +39,11 @@ struct PhaseGains {
   /// Squarings t in ||V S||_2^2 <= tr(G^(2^t))^(1/2^t): a provable upper bound whose
   /// overestimate is at most rank^(1/2^t) (t = 4, rank 10: at most 15.5 % in ||.||^2).
   int power_iterations = 4;
+  /// Largest stable normalised gain q = f_phiM alpha d(k) l(k) the bound divides by (the
+  /// paper: 2), and the q*(d) of the loop the certificate loop_margin checks against.
+  /// Both 2 except in the online phase of a delayed loop (resolved_phase_gains()).
+  double stability_limit = 2.0;
+  double loop_limit = 2.0;
 };
 
 enum class PhaseId { Pretrain = 0, Finetune = 1, Online = 2 };
@@ -56,6 +63,11 @@ struct CollaborativeSpec {
   bool skip_zero_inputs = false;                   // skip W_j columns whose input is exactly 0
   bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
   std::array<PhaseGains, 3> phases;                // indexed by PhaseId
+  /// Online phase in closed loop (docs/delay-aware-gain.md): the loop's delay d in steps
+  /// (nullopt: `auto`, the delay the task declares in ProblemShape::loop_delay_steps),
+  /// and whether the gain rule bounds q by kappa q*(d) instead of the paper's kappa 2.
+  std::optional<int> online_delay_steps;
+  bool online_delay_aware = false;
 
   Eigen::Index layers() const { return static_cast<Eigen::Index>(hidden.size()); }
 };
@@ -64,5 +76,10 @@ struct CollaborativeSpec {
 ParamSpecs collaborative_param_specs();
 /// Reads and cross-checks validated Params; throws ConfigError naming the parameter.
 CollaborativeSpec spec_from_params(const Params& params);
+
+/// The loop delay d of the online phase for `shape` (`online.delay_steps`, or the task's).
+int online_loop_delay(const CollaborativeSpec& spec, const ProblemShape& shape);
+/// The phases' gains with the online phase's stability and loop limits set for `shape`.
+std::array<PhaseGains, 3> resolved_phase_gains(const CollaborativeSpec& spec, const ProblemShape& shape);
 
 }  // namespace colearn::collaborative

@@ -29,6 +29,8 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
   gain_in.l0 = g.l0;
   gain_in.kappa = g.kappa;
   gain_in.bounded = g.norm != GainNorm::Off;
+  gain_in.stability_limit = g.stability_limit;
+  gain_in.loop_limit = g.loop_limit;
   gain_in.slope_bound = f_head_;
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
@@ -181,6 +183,7 @@ void EngineT<T>::record(Eigen::Ref<Eigen::VectorXd>& diag, Index o, const GainDe
   diag[base + 1] = d.bound;
   diag[base + 2] = d.bound_active ? 1.0 : 0.0;
   diag[base + 3] = d.margin;
+  if (loop_margins_at_ >= 0) diag[loop_margins_at_ + o] = d.loop_margin;
 }
 
 // The entry points of this file, for both precisions (the class itself is instantiated

@@ -9,7 +9,8 @@ namespace colearn::collaborative {
 
 GainDecision decide_gain(const GainInputs& in) {
   GainDecision g;
-  g.bound = in.alpha_d > 0.0 ? in.kappa * 2.0 / (in.slope_bound * in.alpha_d) : std::numeric_limits<double>::infinity();
+  g.bound = in.alpha_d > 0.0 ? in.kappa * in.stability_limit / (in.slope_bound * in.alpha_d)
+                             : std::numeric_limits<double>::infinity();
   if (in.bounded && g.bound < in.l0) {
     g.gain = g.bound;
     g.bound_active = true;
@@ -17,7 +18,14 @@ GainDecision decide_gain(const GainInputs& in) {
     g.gain = in.l0;
   }
   g.margin = 1.0 - in.slope_bound * in.alpha_d * g.gain / 2.0;
+  g.loop_margin = 1.0 - in.slope_bound * in.alpha_d * g.gain / in.loop_limit;
   return g;
+}
+
+double delay_stability_limit(int delay_steps) {
+  if (delay_steps <= 0) return 2.0;
+  const double d = static_cast<double>(delay_steps);
+  return 2.0 * std::cos(d * M_PI / (2.0 * d + 1.0));
 }
 
 namespace {

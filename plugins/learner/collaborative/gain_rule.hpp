@@ -15,6 +15,10 @@ struct GainDecision {
   /// The paper's condition 2L/f - alpha d L^2 > 0 written dimensionless:
   /// 1 - f_phiM * alpha d(k) * L / 2. Positive iff Delta V(k) <= 0 is certified.
   double margin = 1.0;
+  /// The closed-loop condition q <= q*(d) (docs/delay-aware-gain.md) written the same
+  /// way: 1 - q / q*(d) with q = f_phiM alpha d(k) L the normalised loop gain. Equals
+  /// `margin` when q*(d) = 2 (no delay).
+  double loop_margin = 1.0;
 };
 
 /// What the gain rule is told about one output at one step.
@@ -26,11 +30,21 @@ struct GainInputs {
   /// alpha * d(k) of this output (>= 0). With `norm: off` it is still computed with the
   /// spectral bound, so the margin reports the true condition and a user sees it fail.
   double alpha_d = 0.0;
+  /// The largest stable normalised gain the bound divides by: 2 (the paper's condition),
+  /// or q*(d) of the loop's delay when the gain rule is delay-aware.
+  double stability_limit = 2.0;
+  /// q*(d) of the loop the update acts in (2 without a loop or delay), for loop_margin.
+  double loop_limit = 2.0;
 };
 
-/// L(k) = min(l0, kappa * 2 / (f_phiM * alpha_d)) when `bounded`, else l0, and the
-/// margin of the paper's condition for that L.
+/// L(k) = min(l0, kappa * stability_limit / (f_phiM * alpha_d)) when `bounded`, else l0,
+/// the margin of the paper's condition for that L and its closed-loop margin.
 GainDecision decide_gain(const GainInputs& in);
+
+/// q*(d) = 2 cos(d pi / (2d + 1)): x(n+1) - x(n) + q x(n-d) = 0 is asymptotically stable
+/// iff 0 < q < q*(d) (Levin and May 1976; Kuruklis 1994). q*(0) = 2 exactly, q*(1) = 1,
+/// q*(2) = 0.618..., ~ pi / (2d + 1) for large d.
+double delay_stability_limit(int delay_steps);
 
 /// Upper bound on lambda_max(G) = ||M||_2^2 for a symmetric positive semi-definite
 /// G = M M^T (k x k): lambda_max <= tr(G^q)^(1/q) with q = 2^squarings, since

@@ -138,6 +138,7 @@ class Ur5ePlant final : public Plant {
     info.joints = joints();
     info.task_dim = 3;
     info.sample_period = dt_;
+    info.command_latency_steps = latency_;
     for (int j : active_) info.joint_names.emplace_back(kJointNames[j]);
     return info;
   }

@@ -153,7 +153,9 @@ void run_control_task(RunContext& ctx) {
   ctx.summary.dataset_description = dataset->info().description;
 
   PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
-  learner->setup(run::problem_shape(dataset->info()), ctx.seed());
+  ProblemShape shape = run::problem_shape(dataset->info());
+  shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
+  learner->setup(shape, ctx.seed());
   bool wants_online = false;
   for (TrackMode m : cfg.track.modes) wants_online = wants_online || m == TrackMode::Online;
   if (wants_online) {
@@ -218,8 +220,6 @@ void run_control_task(RunContext& ctx) {
         final[fmt::format("{}_chatter_hf_q{}", name, j)] = chatter.hf_per_joint(j);
       }
       rms_by_mode[mode] = tracking.rms_error;
-      for (const char* measure : {"_rms_error", "_chatter_d2", "_chatter_hf"})
-        ctx.summary.headline.push_back(name + measure);
       modes_json[name] = {{"steps", record.steps_done},
                           {"rms_error", tracking.rms_error},
                           {"max_error", tracking.max_error},
