@@ -1,11 +1,11 @@
 # The SDK runtime (what plugins link) and the host (loader, config, runs, CLI).
 
-add_library(colearn_sdk SHARED src/sdk/params.cpp)
+add_library(colearn_sdk SHARED src/sdk/params.cpp src/sdk/checkpoint.cpp)
 add_library(colearn::sdk ALIAS colearn_sdk)
 target_include_directories(colearn_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(colearn_sdk PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+target_link_libraries(colearn_sdk PUBLIC Eigen3::Eigen PRIVATE fmt::fmt ZLIB::ZLIB)
 # The SDK headers use C++17 (std::variant, inline variables): every user of the target,
 # in tree or out of tree through find_package(colearn), compiles as C++17 at least.
 target_compile_features(colearn_sdk PUBLIC cxx_std_17)
@@ -22,6 +22,23 @@ target_link_libraries(colearn_host PUBLIC colearn_sdk yaml-cpp fmt::fmt nlohmann
 target_compile_definitions(colearn_host PUBLIC
   COLEARN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   COLEARN_BUILD_PLUGIN_DIR="${COLEARN_PLUGIN_OUTPUT_DIR}")
+
+# Provenance (summary.json): the source commit at build time, the compiler and its flags.
+set(COLEARN_BUILD_INFO_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(colearn_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${COLEARN_BUILD_INFO_DIR}/host/build_info.hpp
+          -P ${PROJECT_SOURCE_DIR}/cmake/BuildInfo.cmake
+  BYPRODUCTS ${COLEARN_BUILD_INFO_DIR}/host/build_info.hpp
+  COMMENT "" VERBATIM)
+add_dependencies(colearn_host colearn_build_info)
+target_include_directories(colearn_host PRIVATE ${COLEARN_BUILD_INFO_DIR})
+string(TOUPPER "${CMAKE_BUILD_TYPE}" COLEARN_BUILD_TYPE_UPPER)
+get_directory_property(COLEARN_DIRECTORY_OPTIONS DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+string(REPLACE ";" " " COLEARN_DIRECTORY_OPTIONS "${COLEARN_DIRECTORY_OPTIONS}")
+string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${COLEARN_BUILD_TYPE_UPPER}} ${COLEARN_DIRECTORY_OPTIONS}"
+       COLEARN_FLAGS_TEXT)
+set_source_files_properties(src/host/run/files/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
+  "COLEARN_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";COLEARN_CXX_FLAGS=\"${COLEARN_FLAGS_TEXT}\";COLEARN_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 
 add_executable(colearn src/cli/main.cpp)
 target_link_libraries(colearn PRIVATE colearn_host)

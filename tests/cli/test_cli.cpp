@@ -257,11 +257,13 @@ TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sw
   // One console line per finished point.
   CHECK(std::count(two.err.begin(), two.err.end(), '\n') == 5);
 
+  // The report shows what differs between the points and their headline metric.
   const Result report = colearn_cli(p.tmp, {"report", folder, "--format", "csv"});
   INFO(report.err);
   REQUIRE(report.exit_code == 0);
-  CHECK(report.out.rfind("run,experiment,seed,status,", 0) == 0);
+  CHECK(report.out.rfind("run,status,learner.params.learning_rate,seed,test_acc_output\n", 0) == 0);
   CHECK(std::count(report.out.begin(), report.out.end(), '\n') == 5);
+  CHECK_THAT(report.out, Catch::Contains("\n001-learner.params.learning_rate=0.5-seed=1,completed,0.5,1,"));
 }
 
 TEST_CASE("a sweep whose points fail or diverge says so even with --quiet", "[cli][sweep]") {
@@ -363,6 +365,13 @@ TEST_CASE("a collaborative run certifies the convergence condition in summary.js
   CHECK(u["convergence_held"] == false);
   CHECK(u["final"]["convergence_held"] == 0);
   CHECK(u["convergence"]["margin_sub1"]["violating_steps"].get<long>() > 0);
+  // ... and says so: a warning in summary.json and on the console.
+  REQUIRE(u["warnings"].is_array());
+  REQUIRE_FALSE(u["warnings"].empty());
+  CHECK_THAT(u["warnings"][0].get<std::string>(),
+             Catch::Contains("convergence certificate margin_") && Catch::Contains("violated at"));
+  CHECK_THAT(unbounded.err, Catch::Contains("colearn: warning: convergence certificate margin_"));
+  CHECK(s["warnings"].empty());
 }
 
 TEST_CASE("validate: ok, unknown key, wrong type, unknown plugin", "[cli][validate]") {
@@ -405,6 +414,16 @@ TEST_CASE("help, --version, usage errors and report errors", "[cli]") {
   const Result help = colearn_cli(tmp, {"help"});
   CHECK(help.exit_code == 0);
   for (const char* c : {"run FILE", "validate FILE", "plugins", "report PATH"}) CHECK_THAT(help.out, Catch::Contains(c));
+  // Every verb explains itself.
+  for (const std::string verb : {"run", "validate", "plugins", "report", "kinematics"}) {
+    INFO(verb);
+    const Result own = colearn_cli(tmp, {verb, "--help"});
+    CHECK(own.exit_code == 0);
+    CHECK_THAT(own.out, Catch::StartsWith("usage: colearn " + verb + " "));
+    CHECK(colearn_cli(tmp, {"help", verb}).out == own.out);
+    CHECK(colearn_cli(tmp, {verb, "-h"}).out == own.out);
+  }
+  CHECK_THAT(colearn_cli(tmp, {"run", "--help"}).out, Catch::Contains("-m, --multirun") && Catch::Contains("~KEY"));
   const Result version = colearn_cli(tmp, {"--version"});
   CHECK(version.exit_code == 0);
   CHECK_THAT(version.out, Catch::StartsWith("colearn 0.1.0"));
@@ -473,4 +492,170 @@ sources:
   const Result bad_src = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad_source});
   CHECK(bad_src.exit_code == 2);
   CHECK_THAT(bad_src.err, Catch::Contains("bad_source.yaml:5:") && Catch::Contains("expected EXPERIMENT:METRIC"));
+}
+
+TEST_CASE("run --cfg prints the resolved config, every plugin default included, and runs nothing", "[cli][cfg]") {
+  Project p;
+  const Result cfg = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--cfg", "+learner.params.momentum=0.5"});
+  INFO(cfg.err);
+  REQUIRE(cfg.exit_code == 0);
+  CHECK_FALSE(fs::exists(p.runs));
+  CHECK_THAT(cfg.out, Catch::Contains("learning_rate: 0.5") && Catch::Contains("momentum: 0.5") &&
+                          Catch::Contains("batch_size: 1") && Catch::Contains("weight_decay: 0.0") &&
+                          Catch::Contains("hidden_activation: sigmoid") && Catch::Contains("precision: float"));
+  CHECK_THAT(cfg.out, Catch::Contains("limit_train: 0"));  // the dataset plugin's defaults too
+}
+
+TEST_CASE("config.yaml is fully resolved and reruns to the same numbers", "[cli][cfg]") {
+  Project p;
+  const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet",
+                                       "learner.params.hidden_activation=leaky_relu"});
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const std::string config = read_file(r.last_line() + "/config.yaml");
+  CHECK_THAT(config, Catch::Contains("momentum: 0.0") && Catch::Contains("init: uniform_fan_in"));
+  // An activation that takes parameters is written with them.
+  CHECK_THAT(config, Catch::Contains("name: leaky_relu") && Catch::Contains("slope:"));
+  // Relative data paths are relative to the experiment's folder: rerun the copy from there.
+  const std::string copy = p.tmp.write("rerun.yaml", config);
+  const Result again = colearn_cli(p.tmp, {"run", copy, "--out", p.runs, "--quiet"});
+  INFO(again.err);
+  REQUIRE(again.exit_code == 0);
+  CHECK(without_timing(read_file(again.last_line() + "/metrics.csv")) ==
+        without_timing(read_file(r.last_line() + "/metrics.csv")));
+  CHECK(read_file(again.last_line() + "/config.yaml") == config);
+}
+
+TEST_CASE("multirun sweeps from the command line (-m): the YAML sweep's points, bit for bit", "[cli][multirun]") {
+  Project p(R"(sweep:
+  grid:
+    learner.params.learning_rate: [0.5, 0.05]
+  seeds: [1, 2]
+)");
+  const std::string plain = p.write("plain.yaml", "");
+  const Result yaml = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  const Result multirun = colearn_cli(p.tmp, {"run", plain, "--out", p.runs, "--quiet", "-m",
+                                              "learner.params.learning_rate=0.5,0.05", "seed=range(1,3)"});
+  INFO(yaml.err << multirun.err);
+  REQUIRE(yaml.exit_code == 0);
+  REQUIRE(multirun.exit_code == 0);
+  for (const char* point : {"001-learner.params.learning_rate=0.5-seed=1", "004-learner.params.learning_rate=0.05-seed=2"}) {
+    INFO(point);
+    CHECK(without_timing(read_file(multirun.last_line() + "/" + point + "/metrics.csv")) ==
+          without_timing(read_file(yaml.last_line() + "/" + point + "/metrics.csv")));
+  }
+  // Without -m the same override is refused before anything is written.
+  const Result refused = colearn_cli(p.tmp, {"run", plain, "--out", p.tmp.file("other"), "seed=1,2"});
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.err, Catch::Contains("add -m (--multirun)"));
+  CHECK_FALSE(fs::exists(p.tmp.file("other")));
+  // A group axis: every option of conf/learner/, named by its option in folder names.
+  p.tmp.write("conf/learner/small.yaml", "plugin: sgd\nparams: {hidden: [3], learning_rate: 0.5}\n");
+  p.tmp.write("conf/learner/large.yaml", "plugin: sgd\nparams: {hidden: [9], learning_rate: 0.5}\n");
+  const std::string grouped = p.tmp.write("grouped.yaml", "defaults:\n  - learner: small\n" + [&] {
+    std::string text = read_file(plain);
+    return text.substr(0, text.find("learner:"));
+  }() + "schedule:\n  phases:\n    - {phase: train, epochs: 1}\n");
+  const Result groups = colearn_cli(p.tmp, {"run", grouped, "--out", p.runs, "--quiet", "-m", "learner=small,large"});
+  INFO(groups.err);
+  REQUIRE(groups.exit_code == 0);
+  CHECK(fs::exists(groups.last_line() + "/001-learner=small/summary.json"));
+  CHECK(fs::exists(groups.last_line() + "/002-learner=large/summary.json"));
+  CHECK_THAT(read_file(groups.last_line() + "/002-learner=large/config.yaml"), Catch::Contains("hidden: [9]"));
+  CHECK_THAT(read_file(groups.last_line() + "/sweep.md"), Catch::Contains("| 2 | large | 1 | 1 completed |"));
+}
+
+TEST_CASE("report: differing keys and headline metrics; --metrics, --at, --sort, --format", "[cli][report]") {
+  Project p;
+  const Result fast = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  const Result slow = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.learning_rate=0.05"});
+  REQUIRE(fast.exit_code == 0);
+  REQUIRE(slow.exit_code == 0);
+  const std::string a = fast.last_line(), b = slow.last_line();
+  const std::string a_name = fs::path(a).filename().string(), b_name = fs::path(b).filename().string();
+  const auto sa = summary_of(a), sb = summary_of(b);
+  CHECK(sa["headline"] == nlohmann::json::array({"test_acc_output"}));
+
+  const Result md = colearn_cli(p.tmp, {"report", a, b});
+  INFO(md.err);
+  REQUIRE(md.exit_code == 0);
+  CHECK_THAT(md.out, Catch::StartsWith("| run | status | learner.params.learning_rate | test_acc_output |\n"));
+  CHECK_THAT(md.out, Catch::Contains(fmt::format("| {} | completed | 0.05 | {:.6g} |", b_name,
+                                                 sb["final"]["test_acc_output"].get<double>())));
+
+  const Result picked = colearn_cli(p.tmp, {"report", a, b, "--metrics", "train_*,epochs_completed", "--format", "csv"});
+  REQUIRE(picked.exit_code == 0);
+  CHECK_THAT(picked.out, Catch::StartsWith("run,status,learner.params.learning_rate,train_acc_output,train_mse_output,"
+                                           "epochs_completed\n"));
+
+  // --at epoch=1 reads metrics.csv's first row; --at min its smallest value.
+  const std::string csv = read_file(a + "/metrics.csv");
+  const std::string first_row = csv.substr(csv.find('\n') + 1);
+  const double epoch1_mse = std::stod(first_row.substr(0, first_row.find('\n')).substr(
+      [&] {
+        std::size_t at = 0;
+        for (int c = 0; c < 6; ++c) at = first_row.find(',', at) + 1;  // column 7: train_mse_output
+        return at;
+      }()));
+  const Result at = colearn_cli(p.tmp, {"report", a, "--metrics", "train_mse_output", "--at", "epoch=1", "--format", "json"});
+  INFO(at.err);
+  REQUIRE(at.exit_code == 0);
+  const auto rows = nlohmann::json::parse(at.out);
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0]["metrics"]["train_mse_output"].get<double>() == epoch1_mse);
+  CHECK(rows[0]["at"] == "epoch=1");
+  const Result best = colearn_cli(p.tmp, {"report", a, "--metrics", "test_acc_output", "--at", "best", "--format", "json"});
+  CHECK(nlohmann::json::parse(best.out)[0]["metrics"]["test_acc_output"] == sa["best"]["test_acc_output"]);
+
+  // --sort: by a metric, '-' for descending; an unknown column or option value is an error.
+  const Result sorted = colearn_cli(p.tmp, {"report", a, b, "--sort", "-learner.params.learning_rate", "--format", "csv"});
+  REQUIRE(sorted.exit_code == 0);
+  CHECK(sorted.out.find(a_name) < sorted.out.find(b_name));
+  const Result ascending = colearn_cli(p.tmp, {"report", a, b, "--sort=learner.params.learning_rate", "--format", "csv"});
+  CHECK(ascending.out.find(b_name) < ascending.out.find(a_name));
+  const Result bad_sort = colearn_cli(p.tmp, {"report", a, b, "--sort", "nosuch"});
+  CHECK(bad_sort.exit_code == 2);
+  CHECK_THAT(bad_sort.err, Catch::Contains("--sort: 'nosuch' is not a column"));
+  CHECK_THAT(colearn_cli(p.tmp, {"report", a, "--at", "soon"}).err, Catch::Contains("--at: expected last, best"));
+}
+
+TEST_CASE("summary.json records provenance: build, compiler, CPU and the experiment's git state", "[cli][provenance]") {
+  Project p;
+  const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  REQUIRE(r.exit_code == 0);
+  const auto s = summary_of(r.last_line());
+  const auto& prov = s["provenance"];
+  CHECK(prov["colearn"]["version"] == "0.1.0");
+  CHECK_THAT(prov["colearn"]["build_id"].get<std::string>(), Catch::Matches("[0-9a-f]{16,}"));
+  CHECK_FALSE(prov["compiler"]["id"].get<std::string>().empty());
+  CHECK_THAT(prov["compiler"]["flags"].get<std::string>(), Catch::Contains("-O"));
+  CHECK_FALSE(prov["eigen_simd"].get<std::string>().empty());
+  CHECK(prov["cpu"]["model"].is_string());
+
+  // The experiment's repository: none for a scratch folder outside git; with git, its state.
+  const bool in_git = std::system(("git -C " + p.tmp.path().string() + " rev-parse 2>/dev/null >/dev/null").c_str()) == 0;
+  if (!in_git) CHECK(prov["experiment_repository"].is_null());
+  if (std::system("git --version >/dev/null 2>&1") != 0) {
+    WARN("git is not installed: the repository part is not checked");
+    return;
+  }
+  const std::string repo = p.tmp.path().string();
+  const std::string git = "git -C " + repo + " -c user.name=t -c user.email=t@t ";
+  REQUIRE(std::system((git + "init -q && " + git + "add exp.yaml && " + git + "commit -q -m exp").c_str()) == 0);
+  const Result clean = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  const auto c = summary_of(clean.last_line())["provenance"]["experiment_repository"];
+  REQUIRE(c.is_object());
+  CHECK(c["commit"].get<std::string>().size() == 40);
+  CHECK(c["untracked_files"].get<int>() > 0);  // the data files and runs/ are not committed
+  CHECK(c["diff_hash"].is_null());
+  // A local change to the experiment: dirty, and the hash of its diff.
+  p.tmp.write("exp.yaml", read_file(p.experiment) + "# tuned\n");
+  const Result dirty = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  const auto d = summary_of(dirty.last_line())["provenance"]["experiment_repository"];
+  CHECK(d["dirty"] == true);
+  CHECK(d["changed_files"] == 1);
+  REQUIRE(std::system((git + "diff HEAD --binary | git hash-object --stdin > " + p.tmp.file("hash.txt")).c_str()) == 0);
+  std::string expected = read_file(p.tmp.file("hash.txt"));
+  expected = expected.substr(0, expected.find('\n'));
+  CHECK(d["diff_hash"] == expected);
 }

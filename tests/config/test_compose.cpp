@@ -207,3 +207,111 @@ TEST_CASE("with_values substitutes dotted keys in a copy", "[config][compose]") 
   CHECK(point.find("seed")->as_int() == 17);
   CHECK(root.find_path("learner.params.l0")->as_double() == 0.01);  // the original is untouched
 }
+
+TEST_CASE("overrides: +key adds, ++key adds or sets, ~key deletes (Hydra's forms)", "[config][compose]") {
+  TempDir tmp;
+  const std::string exp = tmp.write("exp.yaml", "learner:\n  plugin: sgd\n  params: {hidden: [10], rate: 0.1}\nseed: 1\n");
+  const Node added = compose(exp, {"+learner.params.momentum=0.9", "++learner.params.rate=0.2", "++brand.new=1"});
+  CHECK(added.find_path("learner.params.momentum")->as_double() == 0.9);
+  CHECK(added.find_path("learner.params.rate")->as_double() == 0.2);
+  CHECK(int_at(added, "brand.new") == 1);
+
+  const LocatedError exists = located_error([&] { compose(exp, {"seed=2", "+learner.params.rate=0.3"}); });
+  CHECK(exists.where().str() == "<command line>:2");
+  CHECK_THAT(exists.message(), Catch::Contains("cannot add 'learner.params.rate': it is already set (to 0.1, at " + exp) &&
+                                   Catch::Contains("use learner.params.rate=VALUE to change it"));
+
+  const Node deleted = compose(exp, {"~learner.params.rate", "~seed=1"});
+  CHECK(deleted.find_path("learner.params.rate") == nullptr);
+  CHECK(deleted.find_path("learner.params.hidden") != nullptr);
+  CHECK(deleted.find("seed") == nullptr);
+  CHECK_THAT(located_error([&] { compose(exp, {"~learner.params.nothing"}); }).message(),
+             Catch::Contains("cannot delete 'learner.params.nothing': it is not a key of the composed config"));
+  CHECK_THAT(located_error([&] { compose(exp, {"~seed=2"}); }).message(),
+             Catch::Contains("cannot delete 'seed=2': its value is 1"));
+}
+
+TEST_CASE("overrides: +group=option adds a group the defaults list does not name", "[config][compose]") {
+  TempDir tmp;
+  tmp.write("conf/dataset/tiny.yaml", "plugin: idx\nparams: {name: tiny}\n");
+  const std::string exp = tmp.write("exp.yaml", "learner: {plugin: sgd}\n");
+  const Node root = compose(exp, {"+dataset=tiny"});
+  CHECK(string_at(root, "dataset.plugin") == "idx");
+  // Not a group option: an ordinary new key.
+  CHECK(string_at(compose(exp, {"+comment=tiny"}), "comment") == "tiny");
+}
+
+TEST_CASE("multirun: key=a,b,c and range() become sweep axes; without -m they are refused", "[config][compose]") {
+  TempDir tmp;
+  tmp.write("conf/learner/fast.yaml", "plugin: sgd\nparams: {rate: 0.5}\n");
+  tmp.write("conf/learner/slow.yaml", "plugin: sgd\nparams: {rate: 0.01}\n");
+  const std::string exp = tmp.write("exp.yaml", "defaults:\n  - learner: fast\nlearner: {params: {hidden: [4]}}\nseed: 1\n");
+  colearn::host::config::ComposeOptions multirun;
+  multirun.multirun = true;
+
+  const LocatedError refused = located_error([&] { compose(exp, {"learner.params.rate=0.1,0.2"}); });
+  CHECK_THAT(refused.message(), Catch::Contains("gives several values: add -m (--multirun)"));
+
+  const Node root = compose(exp, {"learner.params.rate=0.1,0.2", "seed=range(1,4)", "learner.params.hidden=[4],[8, 2]"},
+                            multirun);
+  const Node* grid = root.find_path("sweep.grid");
+  REQUIRE(grid);
+  REQUIRE(grid->entries.size() == 2);
+  CHECK(grid->entries[0].first == "learner.params.rate");
+  CHECK(grid->entries[0].second.items.size() == 2);
+  CHECK(grid->entries[0].second.items[1].as_double() == 0.2);
+  CHECK(grid->entries[1].second.items[1].items.size() == 2);  // [8, 2]
+  const Node* seeds = root.find_path("sweep.seeds");
+  REQUIRE(seeds);
+  REQUIRE(seeds->items.size() == 3);
+  CHECK(seeds->items[2].as_int() == 3);
+  // The key itself holds the first value, so the sweep's points parse like the file.
+  CHECK(root.find_path("learner.params.rate")->as_double() == 0.1);
+
+  SECTION("a group axis: each option composed with the file's own keys on top, named in sweep.labels") {
+    const Node groups = compose(exp, {"learner=fast,slow", "learner.params.rate=0.3,0.4"}, multirun);
+    const Node* axis = groups.find_path("sweep.grid");
+    REQUIRE(axis);
+    REQUIRE(axis->entries.size() == 2);
+    CHECK(axis->entries[0].first == "learner");  // first: the other axis sets keys inside it
+    CHECK(axis->entries[0].second.items[1].find_path("params.rate")->as_double() == 0.01);
+    CHECK(axis->entries[0].second.items[1].find_path("params.hidden") != nullptr);
+    const Node* labels = groups.find_path("sweep.labels.learner");
+    REQUIRE(labels);
+    CHECK(labels->items[0].as_string() == "fast");
+    CHECK(labels->items[1].as_string() == "slow");
+  }
+  SECTION("range() follows Python: STOP excluded, an optional STEP, reals kept as written") {
+    CHECK(*colearn::host::config::sweep_values("range(1,6)") == std::vector<std::string>{"1", "2", "3", "4", "5"});
+    CHECK(*colearn::host::config::sweep_values("range(5, 0, -2)") == std::vector<std::string>{"5", "3", "1"});
+    CHECK(*colearn::host::config::sweep_values("range(0, 1, 0.25)") ==
+          std::vector<std::string>{"0", "0.25", "0.5", "0.75"});
+    CHECK_FALSE(colearn::host::config::sweep_values("[1, 2]"));
+    CHECK_FALSE(colearn::host::config::sweep_values("{a: 1, b: 2}"));
+    CHECK_FALSE(colearn::host::config::sweep_values("\"a,b\""));
+    CHECK_FALSE(colearn::host::config::sweep_values(","));
+    CHECK_FALSE(colearn::host::config::sweep_values("[],"));
+    CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(1)"), Catch::Contains("expected 2 or 3 numbers"));
+    CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(1,x)"), Catch::Contains("expected numbers"));
+    CHECK_THROWS_WITH(colearn::host::config::sweep_values("range(3,1)"), Catch::Contains("has no values"));
+  }
+}
+
+TEST_CASE("sweep.labels names an axis's values; a wrong count is refused", "[config][compose]") {
+  TempDir tmp;
+  const std::string base = "dataset: {plugin: idx}\nlearner: {plugin: sgd, params: {hidden: [4]}}\n"
+                           "schedule: {phases: [{phase: train, epochs: 1}]}\n";
+  const std::string good = tmp.write("good.yaml", base + "sweep:\n  grid: {learner.params.hidden: [[4], [8, 8]]}\n"
+                                                         "  labels: {learner.params.hidden: [narrow, deep]}\n");
+  const auto experiment = parse_experiment(compose(good, {}), good);
+  REQUIRE(experiment.sweep.labels.count("learner.params.hidden"));
+  CHECK(experiment.sweep.labels.at("learner.params.hidden")[1] == "deep");
+  const std::string bad = tmp.write("bad.yaml", base + "sweep:\n  grid: {learner.params.hidden: [[4], [8, 8]]}\n"
+                                                       "  labels: {learner.params.hidden: [narrow]}\n");
+  const LocatedError e = located_error([&] { parse_experiment(compose(bad, {}), bad); });
+  CHECK_THAT(e.message(), Catch::Contains("sweep.labels.learner.params.hidden: expected a list of 2 names"));
+  const std::string other = tmp.write("other.yaml", base + "sweep:\n  grid: {learner.params.hidden: [[4]]}\n"
+                                                           "  labels: {seed: [a]}\n");
+  CHECK_THAT(located_error([&] { parse_experiment(compose(other, {}), other); }).message(),
+             Catch::Contains("sweep.labels: 'seed' is not a key of sweep.grid"));
+}

@@ -29,7 +29,7 @@ TEST_CASE("text listing: plugin line, library, each parameter, refusals last") {
   REQUIRE(refused_at != std::string::npos);
   CHECK(text.find("fixture_good 1.2.3") < refused_at);
   // One line per refusal, the path once.
-  CHECK(text.find("\n  " + fixture_path("wrong_api") + " was built against colearn plugin API 2", refused_at) !=
+  CHECK(text.find("\n  " + fixture_path("wrong_api") + " was built against colearn plugin API " + std::to_string(COLEARN_API_VERSION + 1), refused_at) !=
         std::string::npos);
   CHECK(text.find("\n  " + fixture_path("good_duplicate") + " is a duplicate activation plugin 'fixture_good'",
                   refused_at) != std::string::npos);
@@ -67,6 +67,6 @@ TEST_CASE("JSON listing: typed defaults, ranges, refusals") {
   bool found_api = false;
   for (const auto& r : listing.at("refused"))
     found_api = found_api || (r.at("library") == fixture_path("wrong_api") &&
-                              r.at("reason").get<std::string>().find("plugin API 2") != std::string::npos);
+                              r.at("reason").get<std::string>().find("plugin API " + std::to_string(COLEARN_API_VERSION + 1)) != std::string::npos);
   CHECK(found_api);
 }

@@ -21,6 +21,10 @@ using colearn::host::PluginRegistry;
 
 namespace {
 
+// The fixture "wrong_api" claims the next API version.
+const std::string kApi = std::to_string(COLEARN_API_VERSION);
+const std::string kWrongApi = std::to_string(COLEARN_API_VERSION + 1);
+
 const std::string kFixtureDir = COLEARN_FIXTURE_PLUGIN_DIR;
 
 std::string fixture(const std::string& stem) {
@@ -99,16 +103,16 @@ TEST_CASE("each handshake refusal names the file and what differed") {
   PluginRegistry registry;
   SECTION("API version: the path and both versions") {
     const std::string path = fixture("wrong_api");
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("built against colearn plugin API 2") &&
-                                                 Contains("this colearn speaks API 1") &&
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("built against colearn plugin API " + kWrongApi) &&
+                                                 Contains("this colearn speaks API " + kApi) &&
                                                  Contains("rebuild it against this SDK"));
   }
   SECTION("PluginInfo size: the path, both sizes and both versions") {
     const std::string path = fixture("wrong_size");
     const std::string expected_size = std::to_string(sizeof(colearn::PluginInfo)) + "-byte";
     const std::string fixture_size = std::to_string(sizeof(colearn::PluginInfo) - 2 * sizeof(void*)) + "-byte";
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("plugin API 1 with a " + fixture_size) &&
-                                                 Contains("speaks API 1 with a " + expected_size));
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("plugin API " + kApi + " with a " + fixture_size) &&
+                                                 Contains("speaks API " + kApi + " with a " + expected_size));
   }
   SECTION("ABI tag: both tags") {
     const std::string path = fixture("wrong_abi");
@@ -185,7 +189,7 @@ TEST_CASE("require() lists what is available and why a library was refused") {
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "sgd"), Contains("no learner plugin 'sgd'; available: (none)"));
   // The refused library whose file name matches is quoted with its reason.
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "wrong_api"),
-                      Contains("refused " + fixture("wrong_api") + ": ") && Contains("plugin API 2"));
+                      Contains("refused " + fixture("wrong_api") + ": ") && Contains("plugin API " + kWrongApi));
   // So is a refused library that names itself (its layout matched, so its name could be read).
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "fixture_broken"),
                       Contains("no learner plugin 'fixture_broken'") &&

@@ -24,6 +24,9 @@
 
 namespace colearn {
 
+class CheckpointReader;
+class CheckpointWriter;
+
 /// Sizes of the problem a learner is set up for.
 struct ProblemShape {
   Eigen::Index input_dim = 0;
@@ -70,6 +73,16 @@ struct DiagnosticSpec {
   bool certificate = false;
 };
 
+/// What load_state() restores.
+enum class StateScope {
+  /// Everything that affects later numbers (resume): weights, phase, optimizer buffers, a
+  /// partly accumulated batch, random streams. Training then continues bit for bit.
+  Everything,
+  /// The learned weights only (a warm start, `init_from:`); every other buffer stays as
+  /// setup() made it.
+  Weights,
+};
+
 enum class StepStatus {
   Ok,
   NonFinite,  // an error or weight became NaN/Inf: the host stops the run as "diverged"
@@ -109,6 +122,20 @@ class COLEARN_EXPORT Learner {
 
   /// Writes the learned weights in a self-describing text form (for the run folder).
   virtual void save(std::ostream& /*out*/) const {}
+
+  /// True when save_state() and load_state() are implemented: the host then writes
+  /// checkpoints, and resume, init_from and eval can use this learner.
+  virtual bool has_state() const { return false; }
+  /// Writes the complete state (colearn/checkpoint.hpp) so that load_state() into a
+  /// learner built from the same parameters and set up for the same shape continues
+  /// exactly as this one would: same numbers, bit for bit. Called between steps (the host
+  /// may call it mid-epoch); it must not change any later number. Include what is needed
+  /// to refuse a checkpoint of another shape (sizes) and of another learner.
+  virtual void save_state(CheckpointWriter& out) const;
+  /// Restores a state written by save_state() after setup(). Throws colearn::Error naming
+  /// the checkpoint (CheckpointReader::fail) when it was written by another learner or for
+  /// another shape.
+  virtual void load_state(const CheckpointReader& in, StateScope scope);
 };
 
 }  // namespace colearn

@@ -1,5 +1,5 @@
-// colearn: the command line. Subcommands run, validate, plugins, report, help; see
-// `colearn help` and docs/experiments.md ("Command line").
+// colearn: the command line. Subcommands run, validate, plugins, report, kinematics, help;
+// see `colearn help`, `colearn VERB --help` and docs/experiments.md ("Command line").
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -23,32 +23,87 @@ namespace run = colearn::host::run;
 
 constexpr int kUsageError = 2;
 
-const char* const kUsage = R"(usage: colearn <command> [arguments]
+/// One subcommand: its usage line(s) and what it does, shown by `colearn help` (short) and
+/// `colearn VERB --help` (all of it).
+struct Verb {
+  const char* name;
+  const char* synopsis;  // arguments after the name
+  const char* summary;   // one line for `colearn help`
+  const char* details;   // the rest, for `colearn VERB --help`
+};
 
-commands:
-  run FILE [KEY=VALUE ...] [--out DIR] [-j N] [--quiet]
-        Runs the experiment FILE (with overrides, e.g. learner.params.l0=0.02 or
-        learner=sgd) into a new run folder <output.dir or DIR>/<YYYYmmdd-HHMMSS>-<name>.
-        With a `sweep:` section, runs every point (N at a time) into a sweep folder.
-        The folder is the last line printed on stdout. Exit: 0 completed, 1 failed or
-        diverged, 2 configuration error, 130 interrupted (Ctrl-C; twice to quit now).
-  validate FILE [KEY=VALUE ...]
-        Composes and checks FILE and its plugins' parameters without loading data.
-        Prints "FILE: ok" (exit 0) or the first error (exit 2).
-  plugins [--json]
-        Lists the plugins found (and libraries refused, with the reason).
-  report PATH... [--reference FILE] [--format md|csv]
-        Table of the final metrics of run folders (a sweep folder stands for its runs),
-        optionally beside reference numbers (docs/experiments.md).
-  kinematics q=Q0,..,Q5 [--plant NAME] [PARAM=VALUE ...]
-        Prints the plant's model at joint angles q as JSON {q, x, J} (J row-major),
-        to check it against another tool (docs/robot.md).
-  help, --help    This text.
-  --version       Version of colearn and of its plugin API.
+const Verb kVerbs[] = {
+    {"run", "FILE [KEY=VALUE ...] [-m] [--cfg] [--out DIR] [-j N] [--quiet]",
+     "Runs an experiment (or its sweep) into a new run folder.",
+     R"(  Runs the experiment FILE into a new run folder <output.dir or DIR>/<YYYYmmdd-HHMMSS>-<name>.
+  With a `sweep:` section (or -m), runs every point (N at a time) into a sweep folder.
+  The folder is the last line printed on stdout.
+
+  overrides (applied in order after the file's defaults, as Hydra's):
+    KEY=VALUE       set a key (VALUE is YAML), e.g. learner.params.l0=0.02 or seed=2
+    GROUP=OPTION    choose a defaults group's option, e.g. learner=sgd
+    +KEY=VALUE      add a key that is not set yet (an error if it is); +GROUP=OPTION adds a group
+    ++KEY=VALUE     add or set a key
+    ~KEY[=VALUE]    delete a key (with VALUE: only if it has that value)
+  options:
+    -m, --multirun  sweep without editing YAML: KEY=a,b,c or KEY=range(1,6) (1..5) becomes a
+                    sweep axis; seed=1,2,3 gives the seeds; learner=sgd,collaborative sweeps a group
+    --cfg           print the resolved configuration (every plugin default included) and exit
+    --out DIR       parent folder of the run (default: the experiment's output.dir)
+    -j N, --jobs N  sweep points run at once (default 1)
+    -q, --quiet     no log echo and no progress line on stderr
+  exit: 0 completed, 1 failed or diverged, 2 configuration error (nothing was written),
+        130 interrupted (Ctrl-C; twice to quit at once).
+)"},
+    {"validate", "FILE [KEY=VALUE ...] [-m]", "Checks an experiment without running it.",
+     R"(  Composes and checks FILE, its overrides (as for run) and its plugins' parameters without
+  loading data. Prints "FILE: ok" (exit 0) or the first error as FILE:LINE:COL (exit 2).
+  -m, --multirun: accept sweep overrides (KEY=a,b,c) and check every point.
+)"},
+    {"plugins", "[--json]", "Lists the plugins found, their parameters and defaults.",
+     R"(  Lists every plugin found on the search path with its parameters, types, ranges and
+  defaults, and the libraries refused with the reason. --json: the same as JSON.
+)"},
+    {"report", "PATH... [--metrics LIST] [--at WHEN] [--sort COLUMN] [--format md|csv|json] [--reference FILE]",
+     "Compares runs: the keys that differ between them and their headline metrics.",
+     R"(  One row per run folder (a sweep folder stands for its runs): its status, the config keys
+  whose values differ between the runs, and each run's headline metrics (declared by its
+  task: test accuracy per output for classification, tracking RMS and chattering for control).
+  A run whose process is gone is shown as killed.
+    --metrics LIST   metrics instead of the headline ones: names separated by commas, '*'
+                     matching any text (test_acc_*), or all
+    --at WHEN        last (default, the final value), best (max accuracy, min MSE), min or max
+                     over the epochs of metrics.csv, or epoch=N
+    --sort COLUMN    sort by a column (a metric, a key, run or status); -COLUMN descending
+    --format F       md (default), csv or json
+    --reference FILE the runs' means beside reference numbers instead (docs/experiments.md)
+)"},
+    {"kinematics", "q=Q0,..,Q5 [--plant NAME] [PARAM=VALUE ...]", "Prints a plant's model (x, J) as JSON.",
+     R"(  Prints the plant's model at joint angles q (rad) as JSON {q, x, J} (J row-major), to check
+  it against another tool (docs/robot.md). --plant NAME (default ur5e); PARAM=VALUE: plant
+  parameters, checked as in YAML.
+)"},
+};
+
+const Verb* find_verb(const std::string& name) {
+  for (const Verb& v : kVerbs)
+    if (name == v.name) return &v;
+  return nullptr;
+}
+
+std::string general_usage() {
+  std::string text = "usage: colearn <command> [arguments]\n\ncommands:\n";
+  for (const Verb& v : kVerbs) text += fmt::format("  {} {}\n        {}\n", v.name, v.synopsis, v.summary);
+  text += R"(  help [COMMAND], --help    This text, or a command's own (also: colearn COMMAND --help).
+  --version                 Version of colearn and of its plugin API.
 
 environment: COLEARN_PLUGIN_PATH (extra plugin folders, ':'-separated),
              COLEARN_DATA_DIR (data cache, default <source>/data).
 )";
+  return text;
+}
+
+std::string verb_usage(const Verb& v) { return fmt::format("usage: colearn {} {}\n\n{}", v.name, v.synopsis, v.details); }
 
 struct UsageError : colearn::Error {
   using colearn::Error::Error;
@@ -78,7 +133,9 @@ int command_run(const std::vector<std::string>& args) {
   run::RunOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a == "--out" || a.rfind("--out=", 0) == 0) options.out_dir = option_value(args, i, "--out");
+    if (a == "-m" || a == "--multirun") options.multirun = true;
+    else if (a == "--cfg") options.print_config = true;
+    else if (a == "--out" || a.rfind("--out=", 0) == 0) options.out_dir = option_value(args, i, "--out");
     else if (a == "-j" || a == "--jobs") options.jobs = parse_jobs(option_value(args, i, a));
     else if (a.rfind("--jobs=", 0) == 0) options.jobs = parse_jobs(a.substr(7));
     else if (a.rfind("-j", 0) == 0 && a.size() > 2) options.jobs = parse_jobs(a.substr(2));
@@ -94,13 +151,15 @@ int command_run(const std::vector<std::string>& args) {
 int command_validate(const std::vector<std::string>& args) {
   std::string file;
   std::vector<std::string> overrides;
+  colearn::host::config::ComposeOptions compose_options;
   for (const std::string& a : args) {
-    if (is_flag(a)) throw UsageError(fmt::format("validate: unknown option '{}'", a));
-    if (file.empty()) file = a;
+    if (a == "-m" || a == "--multirun") compose_options.multirun = true;
+    else if (is_flag(a)) throw UsageError(fmt::format("validate: unknown option '{}'", a));
+    else if (file.empty()) file = a;
     else overrides.push_back(a);
   }
   if (file.empty()) throw UsageError("validate: expected an experiment FILE");
-  const auto root = colearn::host::config::compose(file, overrides);
+  const auto root = colearn::host::config::compose(file, overrides, compose_options);
   const auto experiment = colearn::host::config::parse_experiment(root, file);
   colearn::host::PluginRegistry registry;
   run::scan_plugins(experiment, registry);
@@ -128,6 +187,18 @@ int command_report(const std::vector<std::string>& args) {
     const std::string& a = args[i];
     if (a == "--reference" || a.rfind("--reference=", 0) == 0) options.reference = option_value(args, i, "--reference");
     else if (a == "--format" || a.rfind("--format=", 0) == 0) options.format = option_value(args, i, "--format");
+    else if (a == "--metrics" || a.rfind("--metrics=", 0) == 0) {
+      const std::string list = option_value(args, i, "--metrics");
+      for (std::size_t start = 0; start <= list.size();) {
+        const std::size_t comma = list.find(',', start);
+        const std::string name = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (!name.empty()) options.metrics.push_back(name);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+      }
+      if (options.metrics.empty()) throw UsageError("report: --metrics: expected metric names, e.g. test_acc_collab");
+    } else if (a == "--at" || a.rfind("--at=", 0) == 0) options.at = option_value(args, i, "--at");
+    else if (a == "--sort" || a.rfind("--sort=", 0) == 0) options.sort = option_value(args, i, "--sort");
     else if (is_flag(a)) throw UsageError(fmt::format("report: unknown option '{}'", a));
     else options.paths.push_back(a);
   }
@@ -138,14 +209,27 @@ int command_report(const std::vector<std::string>& args) {
 
 int dispatch(const std::vector<std::string>& argv) {
   if (argv.empty()) {
-    fmt::print(stderr, "{}", kUsage);
+    fmt::print(stderr, "{}", general_usage());
     return kUsageError;
   }
   const std::string& command = argv[0];
   const std::vector<std::string> args(argv.begin() + 1, argv.end());
   if (command == "help" || command == "--help" || command == "-h") {
-    fmt::print("{}", kUsage);
+    if (args.empty()) {
+      fmt::print("{}", general_usage());
+      return 0;
+    }
+    const Verb* verb = find_verb(args[0]);
+    if (!verb) throw UsageError(fmt::format("help: unknown command '{}'; try 'colearn help'", args[0]));
+    fmt::print("{}", verb_usage(*verb));
     return 0;
+  }
+  if (const Verb* verb = find_verb(command)) {
+    for (const std::string& a : args)
+      if (a == "--help" || a == "-h") {
+        fmt::print("{}", verb_usage(*verb));
+        return 0;
+      }
   }
   if (command == "--version" || command == "version") {
     fmt::print("colearn {} (plugin API {}, {})\n", colearn::framework_version(), COLEARN_API_VERSION, COLEARN_ABI_TAG);

@@ -117,6 +117,25 @@ void CollaborativeLearner::save(std::ostream& out) const {
   engine_->save(out);  // flushes deferred updates: logically const
 }
 
+void CollaborativeLearner::save_state(CheckpointWriter& out) const {
+  if (!engine_) throw Error("collaborative learner: save_state() before setup()");
+  engine_->save_state(out);  // flushes deferred updates: the same later numbers, logically const
+  out.put_string("phase", kPhaseNames[static_cast<int>(phase_)]);
+}
+
+void CollaborativeLearner::load_state(const CheckpointReader& in, StateScope scope) {
+  if (!engine_) throw Error("collaborative learner: load_state() before setup()");
+  engine_->load_state(in, scope);
+  if (scope != StateScope::Everything) return;
+  const std::string phase = in.get_string("phase");
+  for (int p = 0; p < 3; ++p)
+    if (phase == kPhaseNames[p]) {
+      phase_ = static_cast<PhaseId>(p);
+      return;
+    }
+  in.fail("unknown phase '" + phase + "' in the collaborative state");
+}
+
 Eigen::MatrixXd CollaborativeLearner::weights(const std::string& name) const {
   if (!engine_) throw Error("collaborative learner: weights() before setup()");
   return engine_->weights(name);

@@ -46,6 +46,11 @@ class CollaborativeLearner final : public Learner {
   StepStatus step(const TrainingSample& sample, Eigen::Ref<Eigen::VectorXd> diagnostics_out) override;
   void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) override;
   void save(std::ostream& out) const override;
+  bool has_state() const override { return true; }
+  /// The weights (engine) and the phase.
+  void save_state(CheckpointWriter& out) const override;
+  /// Scope Everything also restores the phase; Weights leaves it to begin_phase().
+  void load_state(const CheckpointReader& in, StateScope scope) override;
 
   const CollaborativeSpec& spec() const { return spec_; }
   PhaseId phase() const { return phase_; }

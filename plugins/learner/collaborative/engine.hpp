@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/learner.hpp"
 #include "collaborative_spec.hpp"
 
@@ -28,6 +29,11 @@ class Engine {
   virtual void flush() = 0;
   virtual Eigen::MatrixXd weights(const std::string& name) = 0;
   virtual void save(std::ostream& out) = 0;
+  /// The learned weights W_j, V_j, W_n after flush(), and the sizes that identify them
+  /// (flushing early gives the same later numbers, see engine_impl.hpp).
+  virtual void save_state(CheckpointWriter& out) = 0;
+  /// Restores what save_state() wrote; refuses another precision, bias or sizes, naming both.
+  virtual void load_state(const CheckpointReader& in, StateScope scope) = 0;
 };
 
 /// The float or double engine for `spec` and `shape`, weights drawn from `seed`

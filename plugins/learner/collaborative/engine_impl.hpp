@@ -12,7 +12,10 @@
 //
 // State: the learned weights are Layer::W, Layer::V and Wn_; between steps a deferred
 // update may be pending (Layer::pending, Layer::pending_delta and the inputs x_[cur_]);
-// flush() applies it, after which every other member is scratch of the next step.
+// flush() applies it, after which every other member is scratch of the next step. So a
+// checkpoint (save_state) is the three weight families after flush(); a member added here
+// that carries numbers from one step to the next must be saved too (test_collaborative.cpp
+// "a saved state continues ... bit for bit" fails otherwise).
 #pragma once
 
 #include <array>
@@ -68,10 +71,14 @@ class EngineT final : public Engine {
   void flush() override;
   Eigen::MatrixXd weights(const std::string& name) override;
   void save(std::ostream& out) override;
+  void save_state(CheckpointWriter& out) override;
+  void load_state(const CheckpointReader& in, StateScope scope) override;
 
  private:
   // engine_setup.cpp
   void allocate_buffers(Layer& L);
+  /// input, target and regressor sizes, then h_1..h_m: what a saved state must match.
+  std::vector<std::int64_t> sizes() const;
 
   // engine_step.cpp
   /// The errors e_o of every output into errors_ (vec(e_o r^T) for Jacobian heads);

@@ -171,6 +171,62 @@ void EngineT<T>::save(std::ostream& out) {
   write_matrix(out, "Wn", Wn_);
 }
 
+template <class T>
+std::vector<std::int64_t> EngineT<T>::sizes() const {
+  std::vector<std::int64_t> sizes{input_dim_, target_dim_, regressor_dim_};
+  for (const Layer& L : layers_) sizes.push_back(L.units);
+  return sizes;
+}
+
+template <class T>
+void EngineT<T>::save_state(CheckpointWriter& out) {
+  flush();
+  out.put_string("learner", "collaborative");
+  out.put_int("state_version", 1);
+  out.put_string("precision", sizeof(T) == 4 ? "float" : "double");
+  out.put_int("bias", bias_);
+  out.put_ints("sizes", sizes());
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& L = layers_[l];
+    out.put_matrix("W" + std::to_string(l + 1), L.W.topRows(L.units));
+    out.put_matrix("V" + std::to_string(l + 1), L.V);
+  }
+  out.put_matrix("Wn", Wn_);
+}
+
+template <class T>
+void EngineT<T>::load_state(const CheckpointReader& in, StateScope scope) {
+  const std::string learner = in.get_string("learner");
+  if (learner != "collaborative") in.fail("written by the learner '" + learner + "', not by collaborative");
+  if (in.get_int("state_version") != 1)
+    in.fail("collaborative state version " + std::to_string(in.get_int("state_version")) +
+            "; this plugin reads version 1");
+  const auto text = [](const std::vector<std::int64_t>& v) {
+    std::string out = "input " + std::to_string(v[0]) + ", target " + std::to_string(v[1]) + ", regressor " +
+                      std::to_string(v[2]) + ", hidden";
+    for (std::size_t i = 3; i < v.size(); ++i) out += (i > 3 ? "-" : " ") + std::to_string(v[i]);
+    return out;
+  };
+  const std::vector<std::int64_t> theirs = in.get_ints("sizes"), ours = sizes();
+  if (theirs.size() < 3) in.fail("damaged collaborative state (sizes)");
+  if (theirs != ours) in.fail("written for " + text(theirs) + "; this collaborative learner has " + text(ours));
+  if (in.get_int("bias") != bias_)
+    in.fail(std::string("written with bias: ") + (in.get_int("bias") ? "true" : "false") +
+            ", this collaborative learner has bias: " + (bias_ ? "true" : "false"));
+  const std::string precision = in.get_string("precision"), own = sizeof(T) == 4 ? "float" : "double";
+  // A float state widens exactly into a double learner (a warm start); the reverse would round.
+  if (precision != own && !(precision == "float" && scope == StateScope::Weights))
+    in.fail("written with precision " + precision + ", this collaborative learner uses " + own +
+            (scope == StateScope::Everything ? " (resuming needs the same precision)" : ""));
+  flush();  // a pending update of the weights being replaced must not land on the loaded ones
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    Layer& L = layers_[l];
+    in.get_matrix("W" + std::to_string(l + 1), L.W.topRows(L.units));
+    in.get_matrix("V" + std::to_string(l + 1), L.V);
+  }
+  in.get_matrix("Wn", Wn_);
+}
+
 std::unique_ptr<Engine> make_engine(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed) {
   if (spec.use_double) return std::make_unique<EngineT<double>>(spec, shape, seed);
   return std::make_unique<EngineT<float>>(spec, shape, seed);

@@ -12,6 +12,7 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
+#include "colearn/checkpoint.hpp"
 #include "collaborative_learner.hpp"
 #include "gain_rule.hpp"
 #include "test_plugins.hpp"
@@ -676,4 +677,125 @@ TEST_CASE("collaborative: float and double runs agree closely", "[learner][colla
   const MatrixXd f = run("float"), d = run("double");
   CHECK(max_rel_diff(f, d) < 1e-4);
   CHECK(max_rel_diff(f, d) > 0.0);
+}
+
+// --- checkpoints --------------------------------------------------------------------------
+
+namespace {
+
+std::string state_bytes(const Learner& learner) {
+  CheckpointWriter out("learner collaborative");
+  learner.save_state(out);
+  return out.bytes();
+}
+
+}  // namespace
+
+TEST_CASE("collaborative: a saved state continues training bit for bit", "[learner][collaborative][checkpoint]") {
+  struct Case {
+    const char* name;
+    std::map<std::string, ParamValue> params;
+    Index regressor;
+    bool control_error;
+  };
+  const std::vector<Case> cases{
+      {"float, fused", {{"hidden", ints({9, 6})}}, 0, false},
+      {"double, fused, zero-skipping", {{"hidden", ints({9, 6})}, {"precision", std::string("double")},
+                                        {"skip_zero_inputs", true}}, 0, false},
+      {"float, straightforward updates", {{"hidden", ints({7})}, {"fuse_updates", false}}, 0, false},
+      {"Jacobian heads with the online control error", {{"hidden", ints({8, 5})}}, 2, true},
+  };
+  for (const Case& c : cases) {
+    DYNAMIC_SECTION(c.name) {
+      const ProblemShape shape{12, 3, c.regressor, c.regressor > 0 ? 0 : 3};
+      const Problem p = random_problem(40, 12, 3, c.regressor, 5, 0.5);
+      const VectorXd control_error = VectorXd::Constant(3, 0.01);
+      auto original = make_built(c.params), uninterrupted = make_built(c.params);
+      original->setup(shape, 3);
+      uninterrupted->setup(shape, 3);
+      REQUIRE(original->has_state());
+      const Index diagnostics = static_cast<Index>(original->diagnostics().size());
+      VectorXd da(diagnostics), db(diagnostics), dr(diagnostics);
+      const Index heads = static_cast<Index>(original->output_names().size());
+      MatrixXd pa(shape.output_dim(), heads), pr(shape.output_dim(), heads);
+      std::size_t k = 0;
+      const auto sample = [&](std::size_t i) {
+        return TrainingSample(p.x[i % p.x.size()], p.y[i % p.x.size()], p.r[i % p.x.size()],
+                              c.control_error && i % 3 == 0 ? &control_error : nullptr);
+      };
+      for (Learner* l : {original.get(), uninterrupted.get()}) l->begin_phase("pretrain");
+      for (; k < 25; ++k) {
+        REQUIRE(original->step(sample(k), da) == StepStatus::Ok);
+        REQUIRE(uninterrupted->step(sample(k), db) == StepStatus::Ok);
+      }
+      for (Learner* l : {original.get(), uninterrupted.get()}) l->begin_phase("finetune");
+      for (; k < 37; ++k) {  // mid-phase: a deferred W_j update is pending when saved
+        REQUIRE(original->step(sample(k), da) == StepStatus::Ok);
+        REQUIRE(uninterrupted->step(sample(k), db) == StepStatus::Ok);
+      }
+      const std::string bytes = state_bytes(*original);
+      auto resumed = make_built(c.params);
+      resumed->setup(shape, 11);  // other initial weights: they must all be replaced
+      original->predict(p.x[0], pa);
+      resumed->predict(p.x[0], pr);
+      CHECK(pr != pa);  // (the control: before the load they differ)
+      resumed->load_state(CheckpointReader(bytes, "mem"), StateScope::Everything);  // phase finetune too
+      for (; k < 80; ++k) {
+        REQUIRE(original->step(sample(k), da) == StepStatus::Ok);
+        REQUIRE(uninterrupted->step(sample(k), db) == StepStatus::Ok);
+        REQUIRE(resumed->step(sample(k), dr) == StepStatus::Ok);
+        REQUIRE(dr == da);
+        REQUIRE(da == db);  // saving (which applies the deferred update early) changed nothing
+        if (k % 10 == 0) {
+          original->predict(p.x[0], pa);
+          resumed->predict(p.x[0], pr);
+          REQUIRE(pr == pa);
+        }
+      }
+      CHECK(state_bytes(*resumed) == state_bytes(*uninterrupted));
+    }
+  }
+}
+
+TEST_CASE("collaborative: a weights-only load keeps the phase to the schedule; refusals name both sides",
+          "[learner][collaborative][checkpoint]") {
+  auto source = make_built({{"hidden", ints({9, 6})}});
+  const ProblemShape shape{12, 3, 0, 3};
+  source->setup(shape, 3);
+  source->begin_phase("pretrain");
+  const Problem p = random_problem(10, 12, 3, 0, 5);
+  VectorXd diag(source->diagnostics().size());
+  for (std::size_t k = 0; k < p.x.size(); ++k) source->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag);
+  const CheckpointReader in(state_bytes(*source), "run/model.ckpt");
+
+  auto warm = make_core({{"hidden", ints({9, 6})}});
+  warm->setup(shape, 4);
+  warm->begin_phase("finetune");
+  warm->load_state(in, StateScope::Weights);
+  CHECK(warm->phase() == PhaseId::Finetune);
+  auto core_source = make_core({{"hidden", ints({9, 6})}});
+  core_source->setup(shape, 4);
+  core_source->load_state(in, StateScope::Everything);
+  CHECK(core_source->phase() == PhaseId::Pretrain);
+  for (const char* w : {"W1", "W2", "V1", "V2", "Wn"}) CHECK(warm->weights(w) == core_source->weights(w));
+
+  auto other = make_built({{"hidden", ints({9, 5})}});
+  other->setup(shape, 3);
+  CHECK_THROWS_WITH(other->load_state(in, StateScope::Weights),
+                    Catch::Contains("run/model.ckpt: written for input 12, target 3, regressor 0, hidden 9-6; this "
+                                    "collaborative learner has input 12, target 3, regressor 0, hidden 9-5"));
+  auto wide = make_built({{"hidden", ints({9, 6})}, {"precision", std::string("double")}});
+  wide->setup(shape, 3);
+  CHECK_THROWS_WITH(wide->load_state(in, StateScope::Everything),
+                    Catch::Contains("written with precision float, this collaborative learner uses double"));
+  wide->load_state(in, StateScope::Weights);  // widening is exact
+  auto core_wide = make_core({{"hidden", ints({9, 6})}, {"precision", std::string("double")}});
+  core_wide->setup(shape, 3);
+  core_wide->load_state(in, StateScope::Weights);
+  CHECK(core_wide->weights("W1") == core_source->weights("W1"));
+
+  CheckpointWriter sgd("learner sgd");
+  sgd.put_string("learner", "sgd");
+  CHECK_THROWS_WITH(other->load_state(CheckpointReader(sgd.bytes(), "x.ckpt"), StateScope::Weights),
+                    Catch::Contains("x.ckpt: written by the learner 'sgd', not by collaborative"));
 }

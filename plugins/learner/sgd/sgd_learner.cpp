@@ -68,6 +68,9 @@ class SgdLearner final : public Learner {
     if (!network_) throw Error("sgd: save() before setup()");
     network_->save(out);
   }
+  bool has_state() const override { return true; }
+  void save_state(CheckpointWriter& out) const override { require_setup().save_state(out); }
+  void load_state(const CheckpointReader& in, StateScope scope) override { require_setup().load_state(in, scope); }
 
  private:
   Network& require_setup() const {

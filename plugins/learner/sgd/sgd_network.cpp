@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "colearn/activation.hpp"
 #include "colearn/error.hpp"
@@ -51,6 +52,8 @@ class DenseNetwork final : public Network {
   void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::VectorXd> output) override;
   void flush_batch() override;
   void save(std::ostream& out) const override;
+  void save_state(CheckpointWriter& out) const override;
+  void load_state(const CheckpointReader& in, StateScope scope) override;
 
  private:
   /// Layer l's weights and every buffer its forward, backward and update write.
@@ -71,6 +74,7 @@ class DenseNetwork final : public Network {
 
   const Vector& layer_input(std::size_t l) const { return l == 0 ? input_ : layers_[l - 1].activation; }
   void check_sizes(const TrainingSample& sample) const;
+  std::vector<std::int64_t> widths() const;
   void forward();
   void apply_accumulated(Scalar samples);
 
@@ -284,6 +288,92 @@ void DenseNetwork<Scalar>::save(std::ostream& out) const {
     out << "\n";
   }
   out.precision(old_precision);
+}
+
+template <class Scalar>
+std::vector<std::int64_t> DenseNetwork<Scalar>::widths() const {
+  std::vector<std::int64_t> widths{static_cast<std::int64_t>(shape_.input_dim)};
+  for (const Layer& layer : layers_) widths.push_back(static_cast<std::int64_t>(layer.weight.rows()));
+  return widths;
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::save_state(CheckpointWriter& out) const {
+  out.put_string("learner", "sgd");
+  out.put_int("state_version", 1);
+  out.put_string("precision", to_string(spec_.precision));
+  out.put_ints("widths", widths());
+  out.put_int("bias", spec_.bias ? 1 : 0);
+  out.put_int("pending_samples", pending_);
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    const Layer& layer = layers_[l];
+    const std::string prefix = fmt::format("layer{}.", l + 1);
+    out.put_matrix(prefix + "W", layer.weight);
+    out.put_matrix(prefix + "b", layer.bias);
+    if (!direct_update_) {
+      out.put_matrix(prefix + "W_gradient", layer.weight_gradient);
+      out.put_matrix(prefix + "b_gradient", layer.bias_gradient);
+    }
+    if (spec_.momentum > 0.0) {
+      out.put_matrix(prefix + "W_velocity", layer.weight_velocity);
+      out.put_matrix(prefix + "b_velocity", layer.bias_velocity);
+    }
+  }
+}
+
+template <class Scalar>
+void DenseNetwork<Scalar>::load_state(const CheckpointReader& in, StateScope scope) {
+  const std::string learner = in.get_string("learner");
+  if (learner != "sgd") in.fail(fmt::format("written by the learner '{}', not by sgd", learner));
+  if (in.get_int("state_version") != 1)
+    in.fail(fmt::format("sgd state version {}; this plugin reads version 1", in.get_int("state_version")));
+  const std::vector<std::int64_t> theirs = in.get_ints("widths"), ours = widths();
+  if (theirs != ours)
+    in.fail(fmt::format("written for layer widths {}, this sgd learner has {} (input, hidden..., output)",
+                        fmt::join(theirs, "-"), fmt::join(ours, "-")));
+  if ((in.get_int("bias") != 0) != spec_.bias)
+    in.fail(fmt::format("written with bias: {}, this sgd learner has bias: {}", in.get_int("bias") != 0, spec_.bias));
+  const std::string precision = in.get_string("precision");
+  // A float state loads exactly into a double learner (a warm start); the reverse would round.
+  const bool widening = precision == "float" && spec_.precision == Precision::Double;
+  if (precision != to_string(spec_.precision) && !(widening && scope == StateScope::Weights))
+    in.fail(fmt::format("written with precision {}, this sgd learner uses {}{}", precision,
+                        to_string(spec_.precision),
+                        scope == StateScope::Everything ? " (resuming needs the same precision)" : ""));
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
+    Layer& layer = layers_[l];
+    const std::string prefix = fmt::format("layer{}.", l + 1);
+    in.get_matrix(prefix + "W", layer.weight);
+    in.get_matrix(prefix + "b", layer.bias);
+    if (scope != StateScope::Everything) continue;
+    if (!direct_update_) {
+      in.get_matrix(prefix + "W_gradient", layer.weight_gradient);
+      in.get_matrix(prefix + "b_gradient", layer.bias_gradient);
+    }
+    if (spec_.momentum > 0.0) {
+      in.get_matrix(prefix + "W_velocity", layer.weight_velocity);
+      in.get_matrix(prefix + "b_velocity", layer.bias_velocity);
+    }
+  }
+  if (scope == StateScope::Weights) {
+    // A warm start begins with an empty batch and zero velocity, as setup() leaves them.
+    pending_ = 0;
+    for (Layer& layer : layers_) {
+      if (!direct_update_) {
+        layer.weight_gradient.setZero();
+        layer.bias_gradient.setZero();
+      }
+      if (spec_.momentum > 0.0) {
+        layer.weight_velocity.setZero();
+        layer.bias_velocity.setZero();
+      }
+    }
+    return;
+  }
+  const std::int64_t pending = in.get_int("pending_samples");
+  if (pending < 0 || pending >= spec_.batch_size)
+    in.fail(fmt::format("pending_samples {} does not fit this learner's batch_size {}", pending, spec_.batch_size));
+  pending_ = pending;
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/learner.hpp"
 #include "sgd_spec.hpp"
 
@@ -43,6 +44,11 @@ class Network {
   virtual void flush_batch() = 0;
   /// All W_l and b_l as self-describing text, every value with enough digits to round-trip.
   virtual void save(std::ostream& out) const = 0;
+  /// Every W_l and b_l, and (scope Everything) the accumulated batch and the momentum
+  /// buffers: all that the next steps read (README.md, "Checkpoints").
+  virtual void save_state(CheckpointWriter& out) const = 0;
+  /// Restores what save_state() wrote; refuses another shape or precision, naming both.
+  virtual void load_state(const CheckpointReader& in, StateScope scope) = 0;
 };
 
 /// Builds the network for `shape` with every buffer allocated and the weights drawn from

@@ -15,6 +15,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/learner.hpp"
 #include "finite_difference.hpp"
 #include "allocation_counter.hpp"  // counts every malloc of the process, the plugin's included
@@ -598,5 +599,139 @@ TEST_CASE("sgd: step and predict allocate nothing", "[sgd][alloc]") {
       CHECK(failures == 0);
       CHECK(step_allocations == 0);
     }
+  }
+}
+
+// --- checkpoints --------------------------------------------------------------------------
+
+namespace {
+
+/// A stream of labelled samples that two learners can be fed identically.
+struct SampleStream {
+  explicit SampleStream(std::uint64_t seed) : rng(seed) {}
+  std::mt19937_64 rng;
+  int k = 0;
+  /// One step on `learner`; the diagnostics go to `diagnostics`.
+  StepStatus feed(Learner& learner, VectorXd& diagnostics) {
+    const VectorXd x = random_vector(7, rng);
+    VectorXd y = VectorXd::Zero(3);
+    y(k++ % 3) = 1.0;
+    return train_step(learner, x, y, diagnostics);
+  }
+};
+
+std::string state_bytes(const Learner& learner) {
+  colearn::CheckpointWriter out("learner sgd");
+  learner.save_state(out);
+  return out.bytes();
+}
+
+}  // namespace
+
+TEST_CASE("sgd: a saved state continues training bit for bit", "[sgd][checkpoint]") {
+  struct Case {
+    const char* name;
+    std::map<std::string, ParamValue> params;
+  };
+  const std::vector<Case> cases{
+      {"per-sample float", {{"hidden", widths({12, 6})}}},
+      {"per-sample double", {{"hidden", widths({12, 6})}, {"precision", std::string("double")}}},
+      // 23 steps into batches of 4: three samples are pending in the saved state.
+      {"mid-batch with momentum and weight decay",
+       {{"hidden", widths({9})}, {"batch_size", std::int64_t{4}}, {"momentum", 0.9}, {"weight_decay", 1e-3}}},
+  };
+  for (const Case& c : cases) {
+    DYNAMIC_SECTION(c.name) {
+      auto original = make_sgd(c.params);
+      auto uninterrupted = make_sgd(c.params);
+      original->setup(shape(7, 3), 5);
+      uninterrupted->setup(shape(7, 3), 5);
+      REQUIRE(original->has_state());
+      SampleStream a(11), b(11);
+      VectorXd da(2), db(2);
+      for (int k = 0; k < 23; ++k) {
+        REQUIRE(a.feed(*original, da) == StepStatus::Ok);
+        REQUIRE(b.feed(*uninterrupted, db) == StepStatus::Ok);
+      }
+      const std::string bytes = state_bytes(*original);
+      // A learner set up from another seed, then loaded: its weights come from the file.
+      auto resumed = make_sgd(c.params);
+      resumed->setup(shape(7, 3), 6);
+      CHECK(saved_text(*resumed) != saved_text(*original));
+      resumed->load_state(colearn::CheckpointReader(bytes, "mem"), colearn::StateScope::Everything);
+      SampleStream r = a;  // the same samples from here on
+      VectorXd dr(2);
+      for (int k = 0; k < 30; ++k) {
+        REQUIRE(a.feed(*original, da) == StepStatus::Ok);
+        REQUIRE(b.feed(*uninterrupted, db) == StepStatus::Ok);
+        REQUIRE(r.feed(*resumed, dr) == StepStatus::Ok);
+        REQUIRE(dr == da);
+        REQUIRE(da == db);  // saving changed nothing
+      }
+      original->end_epoch();
+      uninterrupted->end_epoch();
+      resumed->end_epoch();
+      CHECK(saved_text(*resumed) == saved_text(*original));
+      CHECK(saved_text(*original) == saved_text(*uninterrupted));
+      CHECK(state_bytes(*resumed) == state_bytes(*uninterrupted));
+    }
+  }
+}
+
+TEST_CASE("sgd: the momentum buffer and the pending batch are part of the state", "[sgd][checkpoint]") {
+  // Negative control for the test above: restoring only the weights (a warm start) loses
+  // the velocity and the partial batch, and the next numbers differ.
+  const std::map<std::string, ParamValue> params{
+      {"hidden", widths({9})}, {"batch_size", std::int64_t{4}}, {"momentum", 0.9}};
+  auto original = make_sgd(params);
+  original->setup(shape(7, 3), 5);
+  SampleStream a(11);
+  VectorXd da(2), dr(2);
+  for (int k = 0; k < 23; ++k) REQUIRE(a.feed(*original, da) == StepStatus::Ok);
+  auto warm = make_sgd(params);
+  warm->setup(shape(7, 3), 6);
+  warm->load_state(colearn::CheckpointReader(state_bytes(*original), "mem"), colearn::StateScope::Weights);
+  CHECK(saved_text(*warm) == saved_text(*original));  // the weights themselves are restored
+  SampleStream r = a;
+  for (int k = 0; k < 8; ++k) {
+    REQUIRE(a.feed(*original, da) == StepStatus::Ok);
+    REQUIRE(r.feed(*warm, dr) == StepStatus::Ok);
+  }
+  CHECK(saved_text(*warm) != saved_text(*original));
+}
+
+TEST_CASE("sgd: a state of another shape, precision or learner is refused with both sides named",
+          "[sgd][checkpoint]") {
+  auto source = make_sgd({{"hidden", widths({12, 6})}});
+  source->setup(shape(7, 3), 5);
+  const colearn::CheckpointReader in(state_bytes(*source), "run/model.ckpt");
+  SECTION("other widths") {
+    auto other = make_sgd({{"hidden", widths({12})}});
+    other->setup(shape(7, 3), 5);
+    CHECK_THROWS_WITH(other->load_state(in, colearn::StateScope::Weights),
+                      Catch::Matchers::Contains("run/model.ckpt: written for layer widths 7-12-6-3, this sgd learner "
+                                                "has 7-12-3"));
+    auto wider_input = make_sgd({{"hidden", widths({12, 6})}});
+    wider_input->setup(shape(8, 3), 5);
+    CHECK_THROWS_WITH(wider_input->load_state(in, colearn::StateScope::Everything),
+                      Catch::Matchers::Contains("layer widths 7-12-6-3, this sgd learner has 8-12-6-3"));
+  }
+  SECTION("precision: float widens into double for a warm start, never for a resume") {
+    auto wide = make_sgd({{"hidden", widths({12, 6})}, {"precision", std::string("double")}});
+    wide->setup(shape(7, 3), 9);
+    CHECK_THROWS_WITH(wide->load_state(in, colearn::StateScope::Everything),
+                      Catch::Matchers::Contains("written with precision float, this sgd learner uses double"));
+    wide->load_state(in, colearn::StateScope::Weights);
+    // The float text (9 digits) reads back to the float; the double text is exact.
+    const VectorXd source_values = parse_saved(saved_text(*source)).flat().cast<float>().cast<double>();
+    CHECK(parse_saved(saved_text(*wide)).flat() == source_values);
+  }
+  SECTION("another learner's state") {
+    colearn::CheckpointWriter out("learner collaborative");
+    out.put_string("learner", "collaborative");
+    auto other = make_sgd({{"hidden", widths({12, 6})}});
+    other->setup(shape(7, 3), 5);
+    CHECK_THROWS_WITH(other->load_state(colearn::CheckpointReader(out.bytes(), "x.ckpt"), colearn::StateScope::Weights),
+                      Catch::Matchers::Contains("x.ckpt: written by the learner 'collaborative', not by sgd"));
   }
 }

@@ -5,13 +5,17 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
 
 #include "host/config/limits.hpp"
+#include "host/config/resolve.hpp"
 #include "host/config/suggest.hpp"
 #include "host/paths.hpp"
 #include "host/plugin/registry.hpp"
@@ -305,57 +309,336 @@ Node Composer::compose_file(const fs::path& file, const SourceLocation& included
 
 }  // namespace
 
-Node compose(const std::string& path, const std::vector<std::string>& overrides) {
-  return compose(path, overrides, 1);
+namespace {
+
+/// One command-line override: `key=value` (set, creating the key if needed), `+key=value`
+/// (add a key that must not exist yet), `++key=value` (add or set), `~key[=value]` (delete).
+struct Override {
+  enum class Op { Set, Add, Force, Delete };
+  Op op = Op::Set;
+  std::string key;
+  std::string value;
+  bool has_value = false;
+  SourceLocation where;
+  std::string text;  // as typed, for messages
+};
+
+Override parse_override(const std::string& text, const SourceLocation& where) {
+  Override over;
+  over.text = text;
+  over.where = where;
+  std::string rest = text;
+  if (rest.rfind("++", 0) == 0) {
+    over.op = Override::Op::Force;
+    rest = rest.substr(2);
+  } else if (rest.rfind("+", 0) == 0) {
+    over.op = Override::Op::Add;
+    rest = rest.substr(1);
+  } else if (rest.rfind("~", 0) == 0) {
+    over.op = Override::Op::Delete;
+    rest = rest.substr(1);
+  }
+  const std::size_t eq = rest.find('=');
+  over.key = rest.substr(0, eq);
+  over.has_value = eq != std::string::npos;
+  if (over.has_value) over.value = rest.substr(eq + 1);
+  check_key_parts(over.key, where, "override key");
+  if (!is_valid_dotted_key(over.key) || (!over.has_value && over.op != Override::Op::Delete))
+    throw LocatedError(where, fmt::format("expected KEY=VALUE, +KEY=VALUE (add a key), ++KEY=VALUE (add or set) or "
+                                          "~KEY (delete a key), for example learner.params.l0=0.01 or "
+                                          "learner=other_option; got '{}'",
+                                          limits::excerpt(text)));
+  return over;
 }
 
-Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index) {
-  struct KeyOverride {
-    std::string key;
-    std::string value;
-    SourceLocation where;
-  };
-  std::vector<KeyOverride> key_overrides;
+Node parse_override_value(const Override& over, const std::string& text) {
+  Node value;
+  try {
+    value = load_yaml_string(text, kCommandLine);
+  } catch (const LocatedError& e) {
+    throw LocatedError(over.where, fmt::format("in override '{}': {}", limits::excerpt(over.text), e.message()));
+  }
+  value.relocate(over.where);
+  return value;
+}
+
+/// Removes the dotted key from `root`; false if it is not there.
+bool erase_path(Node& root, const std::string& dotted) {
+  const std::size_t dot = dotted.rfind('.');
+  Node* parent = dot == std::string::npos ? &root : const_cast<Node*>(root.find_path(dotted.substr(0, dot)));
+  return parent && parent->is_map() && parent->erase(dot == std::string::npos ? dotted : dotted.substr(dot + 1));
+}
+
+std::string one_line(const Node& node) { return flow_text(node); }
+
+void apply_key_override(Node& root, const Override& over) {
+  const Node* existing = root.find_path(over.key);
+  switch (over.op) {
+    case Override::Op::Delete: {
+      if (!existing)
+        throw LocatedError(over.where, fmt::format("cannot delete '{}': it is not a key of the composed config",
+                                                   over.key));
+      if (over.has_value && one_line(*existing) != one_line(parse_override_value(over, over.value)))
+        throw LocatedError(over.where, fmt::format("cannot delete '{}={}': its value is {} (set at {})", over.key,
+                                                   over.value, one_line(*existing), existing->where.str()));
+      erase_path(root, over.key);
+      return;
+    }
+    case Override::Op::Add:
+      if (existing)
+        throw LocatedError(over.where,
+                           fmt::format("cannot add '{}': it is already set (to {}, at {}); use {}=VALUE to change it "
+                                       "or ++{}=VALUE to set it either way",
+                                       over.key, one_line(*existing), existing->where.str(), over.key, over.key));
+      break;
+    case Override::Op::Set:
+    case Override::Op::Force: break;
+  }
+  set_path(root, over.key, parse_override_value(over, over.value), over.where);
+}
+
+/// Composes `path` with `overrides`; `groups` receives the keys set by a group option.
+Node compose_tree(const std::string& path, const std::vector<Override>& overrides, std::set<std::string>* groups) {
   Composer composer;
   composer.top_dir = fs::path(path).parent_path();
   composer.conf_dirs = conf_search_dirs(composer.top_dir.empty() ? fs::path(".") : composer.top_dir);
-
-  if (overrides.size() > limits::kMaxOverrides)
-    throw LocatedError(SourceLocation{kCommandLine, first_override_index, 0},
-                       fmt::format("{} overrides; at most {} are accepted (docs/limits.md)", overrides.size(),
-                                   limits::kMaxOverrides));
-  for (std::size_t i = 0; i < overrides.size(); ++i) {
-    const std::string& text = overrides[i];
-    const SourceLocation where{kCommandLine, first_override_index + static_cast<int>(i), 0};
-    const std::size_t eq = text.find('=');
-    if (eq != std::string::npos) check_key_parts(text.substr(0, eq), where, "override key");
-    if (eq == std::string::npos || eq == 0 || !is_valid_dotted_key(text.substr(0, eq)))
-      throw LocatedError(where, fmt::format("expected KEY=VALUE (for example learner.params.l0=0.01 or "
-                                            "learner=other_option), got '{}'",
-                                            limits::excerpt(text)));
-    key_overrides.push_back({text.substr(0, eq), text.substr(eq + 1), where});
-    // A key without dots may name a defaults group; composition decides.
-    if (key_overrides.back().key.find('.') == std::string::npos)
-      composer.group_overrides[key_overrides.back().key] = GroupOverride{key_overrides.back().value, where, false};
-  }
+  // A key without dots may name a defaults group; composition decides.
+  for (const Override& over : overrides)
+    if (over.key.find('.') == std::string::npos && (over.op == Override::Op::Set || over.op == Override::Op::Force))
+      composer.group_overrides[over.key] = GroupOverride{over.value, over.where, false};
   if (!is_file(path, SourceLocation{path, 0, 0}))
     throw Error(fmt::format("no such experiment file '{}'", limits::excerpt(path)));
 
   Node root = composer.compose_file(fs::path(path), SourceLocation{path, 0, 0});
   root.erase("defaults");  // consumed: config.yaml is the composed result
 
-  for (const auto& over : key_overrides) {
+  for (const Override& over : overrides) {
     auto group = composer.group_overrides.find(over.key);
-    if (group != composer.group_overrides.end() && group->second.used) continue;
-    Node value;
-    try {
-      value = load_yaml_string(over.value, kCommandLine);
-    } catch (const LocatedError& e) {
-      throw LocatedError(over.where, fmt::format("in override '{}': {}", limits::excerpt(over.key + "=" + over.value),
-                                                 e.message()));
+    if (group != composer.group_overrides.end() && group->second.used) {
+      if (groups) groups->insert(over.key);
+      continue;
     }
-    value.relocate(over.where);
-    set_path(root, over.key, std::move(value), over.where);
+    // `+group=option` adds a group the defaults list does not name, as in Hydra.
+    if (over.op == Override::Op::Add && over.key.find('.') == std::string::npos && !root.find(over.key)) {
+      fs::path file;
+      try {
+        file = composer.find_group_file(over.key, over.value, over.where);
+      } catch (const LocatedError&) {
+      }
+      if (!file.empty()) {
+        root.set(over.key, composer.compose_file(file, over.where), over.where);
+        if (groups) groups->insert(over.key);
+        continue;
+      }
+    }
+    apply_key_override(root, over);
+  }
+  return root;
+}
+
+Node sequence_node(const SourceLocation& where) {
+  Node n;
+  n.kind = Node::Kind::Sequence;
+  n.where = where;
+  return n;
+}
+
+Node map_node(const SourceLocation& where) {
+  Node n;
+  n.kind = Node::Kind::Map;
+  n.where = where;
+  return n;
+}
+
+Node scalar_node(const std::string& text, const SourceLocation& where) {
+  Node n;
+  n.kind = Node::Kind::Scalar;
+  n.scalar = text;
+  n.where = where;
+  return n;
+}
+
+/// The `sweep:` map of `root`, created if absent.
+Node& sweep_section(Node& root, const SourceLocation& where) {
+  Node* sweep = root.find("sweep");
+  if (!sweep || !sweep->is_map()) {
+    root.set("sweep", map_node(where), where);
+    sweep = root.find("sweep");
+  }
+  return *sweep;
+}
+
+/// The `name` map inside `sweep:` (grid, labels), created if absent.
+Node& sweep_map(Node& root, const std::string& name, const SourceLocation& where) {
+  Node* sweep = &sweep_section(root, where);
+  Node* inner = sweep->find(name);
+  if (!inner || !inner->is_map()) {
+    sweep->set(name, map_node(where), where);
+    inner = sweep->find(name);
+  }
+  return *inner;
+}
+
+/// Puts axis `key` first in the grid map (a group axis replaces a whole section, so it
+/// must come before axes that change keys inside that section).
+void set_grid_axis(Node& grid, const std::string& key, Node values, const SourceLocation& where, bool first) {
+  grid.erase(key);
+  grid.set(key, std::move(values), where);
+  if (!first || grid.entries.size() < 2) return;
+  std::rotate(grid.entries.begin(), grid.entries.end() - 1, grid.entries.end());
+  grid.key_where.resize(grid.entries.size(), where);
+  std::rotate(grid.key_where.begin(), grid.key_where.end() - 1, grid.key_where.end());
+}
+
+}  // namespace
+
+std::optional<std::vector<std::string>> sweep_values(const std::string& value) {
+  std::string text = value;
+  const auto trim = [](std::string s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(s.begin());
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    return s;
+  };
+  text = trim(text);
+  if (text.rfind("range(", 0) == 0 && text.back() == ')') {
+    std::vector<double> args;
+    bool integers = true;
+    std::string inner = text.substr(6, text.size() - 7);
+    std::size_t start = 0;
+    while (start <= inner.size()) {
+      const std::size_t comma = inner.find(',', start);
+      const std::string arg = trim(inner.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      char* end = nullptr;
+      const double v = std::strtod(arg.c_str(), &end);
+      if (arg.empty() || *end != '\0' || !std::isfinite(v))
+        throw Error(fmt::format("range(START, STOP[, STEP]): expected numbers, got '{}' in '{}'", arg, text));
+      integers = integers && arg.find_first_of(".eE") == std::string::npos;
+      args.push_back(v);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    if (args.size() < 2 || args.size() > 3)
+      throw Error(fmt::format("range(START, STOP[, STEP]): expected 2 or 3 numbers, got '{}'", text));
+    const double step = args.size() == 3 ? args[2] : 1.0;
+    if (step == 0.0) throw Error(fmt::format("range(START, STOP, STEP): STEP must not be 0 in '{}'", text));
+    std::vector<std::string> values;
+    // START + k STEP while below STOP (above it for a negative STEP), as Python's range.
+    for (long k = 0;; ++k) {
+      const double v = args[0] + static_cast<double>(k) * step;
+      if (step > 0 ? v >= args[1] : v <= args[1]) break;
+      if (values.size() >= limits::kMaxSweepPoints)
+        throw Error(fmt::format("{} has more than {} values (docs/limits.md)", limits::excerpt(text),
+                                limits::kMaxSweepPoints));
+      values.push_back(integers ? fmt::format("{}", static_cast<long long>(v)) : fmt::format("{}", v));
+    }
+    if (values.empty()) throw Error(fmt::format("{} has no values", text));
+    return values;
+  }
+  // Top-level commas: outside brackets, braces and quotes.
+  std::vector<std::string> parts;
+  int depth = 0;
+  char quote = 0;
+  std::string current;
+  for (char c : text) {
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    } else if (c == ',' && depth == 0) {
+      parts.push_back(trim(current));
+      current.clear();
+      continue;
+    }
+    current += c;
+  }
+  if (parts.empty()) return std::nullopt;
+  parts.push_back(trim(current));
+  // "a,,b" or "[]," is not a list of values (the YAML parser then says what is wrong).
+  for (const std::string& part : parts)
+    if (part.empty()) return std::nullopt;
+  return parts;
+}
+
+Node compose(const std::string& path, const std::vector<std::string>& overrides) {
+  return compose(path, overrides, ComposeOptions{});
+}
+
+Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index) {
+  ComposeOptions options;
+  options.first_override_index = first_override_index;
+  return compose(path, overrides, options);
+}
+
+Node compose(const std::string& path, const std::vector<std::string>& overrides, const ComposeOptions& options) {
+  if (overrides.size() > limits::kMaxOverrides)
+    throw LocatedError(SourceLocation{kCommandLine, options.first_override_index, 0},
+                       fmt::format("{} overrides; at most {} are accepted (docs/limits.md)", overrides.size(),
+                                   limits::kMaxOverrides));
+  std::vector<Override> parsed;
+  struct Axis {
+    std::size_t override_index;
+    std::vector<std::string> values;
+  };
+  std::vector<Axis> axes;
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const SourceLocation where{kCommandLine, options.first_override_index + static_cast<int>(i), 0};
+    Override over = parse_override(overrides[i], where);
+    std::optional<std::vector<std::string>> values;
+    if (over.has_value) {
+      try {
+        values = sweep_values(over.value);
+      } catch (const Error& e) {
+        throw LocatedError(where, fmt::format("in override '{}': {}", limits::excerpt(over.text), e.what()));
+      }
+    }
+    if (values && !options.multirun)
+      throw LocatedError(where, fmt::format("'{}' gives several values: add -m (--multirun) to sweep over them, or "
+                                            "quote a value that holds a comma, e.g. '{}=\"{}\"'",
+                                            limits::excerpt(over.text), limits::excerpt(over.key),
+                                            limits::excerpt(over.value)));
+    if (values && over.op == Override::Op::Delete)
+      throw LocatedError(where, fmt::format("'{}': a deletion cannot sweep over values", limits::excerpt(over.text)));
+    if (values) {
+      if (over.key == "sweep" || over.key.rfind("sweep.", 0) == 0)
+        throw LocatedError(where, "a sweep cannot vary its own settings");
+      over.value = values->front();
+      axes.push_back({i, *values});
+    }
+    parsed.push_back(std::move(over));
+  }
+  std::set<std::string> groups;
+  Node root = compose_tree(path, parsed, &groups);
+
+  for (const Axis& axis : axes) {
+    const Override& over = parsed[axis.override_index];
+    if (over.key == "seed") {
+      Node seeds = sequence_node(over.where);
+      for (const std::string& v : axis.values) seeds.items.push_back(parse_override_value(over, v));
+      sweep_section(root, over.where).set("seeds", std::move(seeds), over.where);
+      continue;
+    }
+    Node values = sequence_node(over.where);
+    const bool group = groups.count(over.key) != 0;
+    if (group) {
+      // Each option is its own composition: the group's file with the experiment's keys on top.
+      Node labels = sequence_node(over.where);
+      for (const std::string& option : axis.values) {
+        std::vector<Override> with_option = parsed;
+        with_option[axis.override_index].value = option;
+        const Node composed = compose_tree(path, with_option, nullptr);
+        const Node* section = composed.find(over.key);
+        values.items.push_back(section ? *section : Node());
+        labels.items.push_back(scalar_node(option, over.where));
+      }
+      sweep_map(root, "labels", over.where).set(over.key, std::move(labels), over.where);
+    } else {
+      for (const std::string& v : axis.values) values.items.push_back(parse_override_value(over, v));
+    }
+    set_grid_axis(sweep_map(root, "grid", over.where), over.key, std::move(values), over.where, group);
   }
   return root;
 }
@@ -504,7 +787,7 @@ void check_sweep_size(const Sweep& sweep) {
 Sweep read_sweep(const Node& node, const Node& root) {
   Sweep sweep;
   sweep.where = node.where;
-  const Section keys(&node, "sweep", {"grid", "seeds"});
+  const Section keys(&node, "sweep", {"grid", "seeds", "labels"});
   if (const Node* grid = keys.get("grid"); grid && !grid->is_map() && !grid->is_null())
     throw LocatedError(grid->where, "sweep.grid: expected a map of dotted config keys to lists of values, got " +
                                         grid->describe());
@@ -536,6 +819,29 @@ Sweep read_sweep(const Node& node, const Node& root) {
         throw LocatedError(values.where, fmt::format("sweep.grid.{}: expected a non-empty list of values, got {}",
                                                      limits::excerpt(key), values.describe()));
       sweep.grid.emplace_back(key, values.items);
+    }
+  }
+  if (const Node* labels = keys.get("labels"); labels && !labels->is_null()) {
+    if (!labels->is_map())
+      throw LocatedError(labels->where, "sweep.labels: expected a map of grid keys to lists of names, got " +
+                                            labels->describe());
+    for (std::size_t i = 0; i < labels->entries.size(); ++i) {
+      const std::string& key = labels->entries[i].first;
+      const Node& names = labels->entries[i].second;
+      const SourceLocation& key_at = i < labels->key_where.size() ? labels->key_where[i] : labels->where;
+      const auto axis = std::find_if(sweep.grid.begin(), sweep.grid.end(), [&](const auto& a) { return a.first == key; });
+      if (axis == sweep.grid.end())
+        throw LocatedError(key_at, fmt::format("sweep.labels: '{}' is not a key of sweep.grid", key));
+      if (!names.is_sequence() || names.items.size() != axis->second.size())
+        throw LocatedError(names.where, fmt::format("sweep.labels.{}: expected a list of {} names, one per value of "
+                                                    "sweep.grid.{}, got {}",
+                                                    key, axis->second.size(), key, names.describe()));
+      std::vector<std::string>& out = sweep.labels[key];
+      for (std::size_t k = 0; k < names.items.size(); ++k) {
+        out.push_back(read_string(names.items[k], fmt::format("sweep.labels.{}[{}]", key, k)));
+        if (out.back().empty())
+          throw LocatedError(names.items[k].where, fmt::format("sweep.labels.{}[{}]: expected a name, got ''", key, k));
+      }
     }
   }
   if (const Node* seeds = keys.get("seeds")) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -49,6 +50,9 @@ struct Sweep {
   /// Grid axes in file order: dotted key and its values (each a config Node).
   std::vector<std::pair<std::string, std::vector<Node>>> grid;
   std::vector<std::uint64_t> seeds;  // empty: the experiment's seed only
+  /// `sweep.labels`: names of an axis's values in folder names and tables, one per value
+  /// (axes without labels show the value itself, or #N for a map or a list).
+  std::map<std::string, std::vector<std::string>> labels;
   SourceLocation where;
   bool empty() const { return grid.empty() && seeds.empty(); }
 };
@@ -77,11 +81,25 @@ struct Experiment {
   Node resolved;  // the composed tree, overrides applied: written as config.yaml
 };
 
+/// How compose() reads the overrides.
+struct ComposeOptions {
+  /// Hydra's --multirun: an override with several values (`key=a,b,c`, `key=range(1,6)`)
+  /// becomes a sweep axis (`seed` a list of sweep seeds; a group a list of its options).
+  /// Without it such an override is an error that says so.
+  bool multirun = false;
+  /// argv index of the first override, for "<command line>:N" locations.
+  int first_override_index = 1;
+};
+
 /// Loads `path`, resolves its `defaults:` list (files relative to it, or `group: option`
 /// choosing <experiments>/conf/<group>/<option>.yaml merged under key <group>), then
-/// applies each override: `a.b.c=value` (value parsed as YAML) or `group=option`.
+/// applies each override in order: `a.b.c=value` (value parsed as YAML; sets the key,
+/// creating it if needed), `group=option`, `+key=value` (adds a key, refusing one that
+/// exists; `+group=option` adds a group), `++key=value` (adds or sets), `~key` or
+/// `~key=value` (deletes the key; with a value, only if it has that value).
 /// The result is the composed tree; nothing is validated yet beyond syntax.
 Node compose(const std::string& path, const std::vector<std::string>& overrides);
+Node compose(const std::string& path, const std::vector<std::string>& overrides, const ComposeOptions& options);
 /// Same, with override i located as "<command line>:<first_override_index + i>" (the CLI
 /// passes the argv index of the first override; the two-argument form counts from 1).
 Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index);
@@ -101,6 +119,11 @@ Params build_params(const ParamSpecs& specs, const Node& params, const std::stri
 /// parameter (from Params::source), else at `fallback`: "exp.yaml:9:5: learner.params.x: expected ...".
 LocatedError locate_config_error(const ConfigError& error, const Params& params, const std::string& section,
                                  const SourceLocation& fallback);
+
+/// The values of a multirun override: "a,b,c" (commas outside brackets, braces and
+/// quotes) or range(START, STOP[, STEP]) as Python's (STOP excluded); nothing for a single
+/// value (also when a part is empty: "a,,b"). Throws colearn::Error for a malformed range.
+std::optional<std::vector<std::string>> sweep_values(const std::string& value);
 
 /// One point of a sweep: the experiment root with grid values and seed substituted.
 Node with_values(const Node& root, const std::vector<std::pair<std::string, Node>>& values);

@@ -10,11 +10,13 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/node.hpp"
+#include "host/config/resolve.hpp"
 #include "host/tasks/control/control_config.hpp"
 #include "host/tasks/control/control_task.hpp"
 #include "host/run/console/interrupt.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
+#include "host/run/files/provenance.hpp"
 #include "host/run/files/summary.hpp"
 #include "host/run/training/training_loop.hpp"
 #include "host/engine/sweep.hpp"
@@ -95,6 +97,22 @@ void validate_experiment(const config::Experiment& experiment, const PluginRegis
   }
 }
 
+namespace {
+/// A certificate that failed at some step is a warning: the run's numbers stand, but the
+/// convergence condition (eqs. 39-40) did not hold for them.
+void warn_violated_certificates(RunContext& ctx) {
+  for (const auto& [name, c] : ctx.summary.convergence) {
+    if (c.violating_steps == 0) continue;
+    const std::string warning = fmt::format(
+        "convergence certificate {} violated at {} of {} steps (smallest value {:.6g}): the convergence condition "
+        "(eqs. 39-40) did not hold",
+        name, c.violating_steps, c.steps_checked, c.min_value);
+    ctx.log.warn("{}", warning);
+    ctx.summary.warnings.push_back(warning);
+  }
+}
+}  // namespace
+
 int exit_code(const RunResult& result) {
   switch (result.status) {
     case RunStatus::Completed: return 0;
@@ -115,12 +133,14 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
                  interrupted, console);
   RunTimes times;
   times.started = timestamp_iso8601();
+  ctx.summary.provenance = build_provenance();
+  ctx.summary.provenance["experiment_repository"] = experiment_repository(experiment.file);
   try {
     ctx.log.open(ctx.folder.file("run.log"), console);
     ctx.log.info("colearn {}: experiment '{}' ({}), task {}, seed {}", framework_version(), experiment.name,
                  experiment.file, experiment.task, experiment.seed);
     ctx.log.info("run folder {}", result.folder);
-    ctx.folder.write_file_atomic("config.yaml", config::to_yaml(experiment.resolved));
+    ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
     if (experiment.task == "supervised") {
       run_supervised_task(ctx);
     } else if (experiment.task == "control") {
@@ -136,6 +156,7 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
     ctx.log.warn("run failed: {}", ctx.summary.message);
   }
 
+  warn_violated_certificates(ctx);
   if (experiment.output.plots) {
     try {
       for (const std::string& problem : plot_metrics(ctx.folder)) {
@@ -161,6 +182,8 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
   result.status = ctx.summary.status;
   result.message = ctx.summary.message;
   result.final_metrics = ctx.summary.final_metrics;
+  result.headline = ctx.summary.headline;
+  result.warnings = ctx.summary.warnings;
   result.seconds = times.total_seconds;
   return result;
 }
@@ -175,10 +198,17 @@ std::string finals_line(const std::map<std::string, double>& finals) {
 }  // namespace
 
 int run_experiment_file(const std::string& file, const std::vector<std::string>& overrides, const RunOptions& options) {
-  const config::Node root = config::compose(file, overrides);
+  config::ComposeOptions compose_options;
+  compose_options.multirun = options.multirun;
+  compose_options.first_override_index = 1;
+  const config::Node root = config::compose(file, overrides, compose_options);
   const config::Experiment experiment = config::parse_experiment(root, file);
   PluginRegistry registry;
   scan_plugins(experiment, registry);
+  if (options.print_config) {
+    fmt::print("{}", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
+    return 0;
+  }
   validate_experiment(experiment, registry);  // configuration errors: before any folder exists
 
   const std::string parent = options.out_dir.empty() ? experiment.output.dir : options.out_dir;
@@ -190,6 +220,8 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
   }
   const std::string stem = timestamp_for_folder() + "-" + safe_file_name(experiment.name);
   const RunResult result = run_one(experiment, registry, parent, stem, !options.quiet, interrupt_flag());
+  if (options.quiet)  // the log's warnings were not echoed
+    for (const std::string& warning : result.warnings) fmt::print(stderr, "colearn: warning: {}\n", warning);
   if (result.status == RunStatus::Interrupted) fmt::print(stderr, "colearn: {}\n", result.message);
   else if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: error: {}\n", result.message);
   if (!options.quiet) fmt::print("{}:{}\n", to_string(result.status), finals_line(result.final_metrics));

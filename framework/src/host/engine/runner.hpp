@@ -17,6 +17,8 @@ struct RunOptions {
   std::string out_dir;  // parent of the run folder; "" = the experiment's output.dir
   int jobs = 1;         // sweep points run at once
   bool quiet = false;   // no log echo and no progress line on stderr
+  bool multirun = false;      // -m: overrides with several values become sweep axes
+  bool print_config = false;  // --cfg: print the resolved config and exit
 };
 
 /// How one run ended, as the CLI and a sweep need it.
@@ -25,6 +27,8 @@ struct RunResult {
   std::string message;
   std::string folder;  // the run folder ("" if it could not be created)
   std::map<std::string, double> final_metrics;
+  std::vector<std::string> headline;  // names in final_metrics the task declared (RunSummary::headline)
+  std::vector<std::string> warnings;
   bool config_error = false;  // the failure was the configuration's (exit code 2)
   double seconds = 0.0;
 };

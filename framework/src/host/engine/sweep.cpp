@@ -14,6 +14,7 @@
 #include "colearn/error.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/node.hpp"
+#include "host/config/resolve.hpp"
 #include "host/run/console/interrupt.hpp"
 #include "host/run/files/metrics_table.hpp"
 #include "host/run/files/run_folder.hpp"
@@ -40,6 +41,21 @@ config::Node seed_node(std::uint64_t seed, const config::SourceLocation& where) 
 }
 
 }  // namespace
+
+namespace {
+/// Position of `value` in grid axis `axis`.
+std::size_t axis_position(const config::Sweep& sweep, std::size_t axis, const config::Node& value) {
+  const auto& values = sweep.grid[axis].second;
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (values[i] == value) return i;
+  return values.size();
+}
+}  // namespace
+
+std::string axis_label(const config::Sweep& sweep, std::size_t axis, std::size_t value) {
+  const auto it = sweep.labels.find(sweep.grid[axis].first);
+  return it == sweep.labels.end() || value >= it->second.size() ? std::string() : it->second[value];
+}
 
 std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
   const auto& grid = experiment.sweep.grid;
@@ -74,10 +90,12 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
     for (std::size_t k = 0; k < grid.size(); ++k) {
       const config::Node& v = grid[k].second[index[k]];
       values.emplace_back(grid[k].first, v);
-      parts.push_back(grid[k].first + "=" + value_text(v));
-      // A map or list value is named by its position in the axis in folder names (its
-      // text is in the point's config.yaml and the sweep table).
-      short_parts.push_back(grid[k].first + "=" + (v.is_scalar() ? v.scalar : fmt::format("#{}", index[k] + 1)));
+      const std::string label = axis_label(experiment.sweep, k, index[k]);
+      parts.push_back(grid[k].first + "=" + (label.empty() ? value_text(v) : label));
+      // A map or list value without a label is named by its position in the axis in folder
+      // names (its text is in the point's config.yaml and the sweep table).
+      short_parts.push_back(grid[k].first + "=" +
+                            (!label.empty() ? label : v.is_scalar() ? v.scalar : fmt::format("#{}", index[k] + 1)));
     }
     const std::string cell_label = parts.empty() ? "(all)" : fmt::format("{}", fmt::join(parts, " "));
     for (std::uint64_t seed : seeds) {
@@ -150,10 +168,16 @@ MeanStd mean_std(const std::vector<double>& xs) {
 
 const RunStatus kStatuses[] = {RunStatus::Completed, RunStatus::Diverged, RunStatus::Failed, RunStatus::Interrupted};
 
-void write_tables(const RunFolder& folder, const config::Experiment& experiment, const std::vector<CellStats>& cells) {
+/// sweep.csv holds every metric; sweep.md the headline ones (every metric if no run declared any).
+void write_tables(const RunFolder& folder, const config::Experiment& experiment, const std::vector<CellStats>& cells,
+                  const std::vector<std::string>& headline) {
   std::set<std::string> metric_names;
   for (const auto& c : cells)
     for (const auto& [name, _] : c.finals) metric_names.insert(name);
+  std::vector<std::string> md_metrics;
+  for (const std::string& h : headline)
+    if (metric_names.count(h)) md_metrics.push_back(h);
+  if (md_metrics.empty()) md_metrics.assign(metric_names.begin(), metric_names.end());
 
   std::vector<std::string> header{"cell"};
   for (const auto& axis : experiment.sweep.grid) header.push_back(axis.first);
@@ -171,7 +195,7 @@ void write_tables(const RunFolder& folder, const config::Experiment& experiment,
   for (const auto& axis : experiment.sweep.grid) md_header.push_back(axis.first);
   md_header.push_back("runs");
   md_header.push_back("status");
-  for (const auto& m : metric_names) md_header.push_back(m);
+  for (const auto& m : md_metrics) md_header.push_back(m);
   md += fmt::format("| {} |\n|{}\n", fmt::join(md_header, " | "), [&] {
     std::string s;
     for (std::size_t i = 0; i < md_header.size(); ++i) s += "---|";
@@ -202,6 +226,10 @@ void write_tables(const RunFolder& folder, const config::Experiment& experiment,
       row.emplace_back(ms.mean);
       row.emplace_back(ms.std);
       row.emplace_back(static_cast<double>(ms.n));
+    }
+    for (const auto& m : md_metrics) {
+      const auto it = c.finals.find(m);
+      const MeanStd ms = it == c.finals.end() ? MeanStd{} : mean_std(it->second);
       if (ms.n == 0) md_row.push_back("");
       else if (ms.n == 1) md_row.push_back(fmt::format("{:.6g} (1)", ms.mean));
       else md_row.push_back(fmt::format("{:.6g} ± {:.3g} ({})", ms.mean, ms.std, ms.n));
@@ -248,7 +276,7 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
 
   const RunFolder folder(create_unique_folder(
       parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
-  folder.write_file_atomic("config.yaml", config::to_yaml(experiment.resolved));
+  folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
   RunLog log;
   log.open(folder.file("sweep.log"), false);
   const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
@@ -281,9 +309,14 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
       std::string metrics;
       for (const auto& [name, value] : results[i].final_metrics)
         if (name.rfind("test_", 0) == 0) metrics += fmt::format(" {}={:.4g}", name, value);
-      const std::string line = fmt::format("[{}/{}] {} {}{} ({:.1f} s){}", finished, points.size(),
-                                           to_string(results[i].status), points[i].name, metrics, results[i].seconds,
-                                           results[i].message.empty() ? "" : ": " + results[i].message);
+      const std::size_t warnings = results[i].warnings.size();
+      const std::string line =
+          fmt::format("[{}/{}] {} {}{} ({:.1f} s){}{}", finished, points.size(), to_string(results[i].status),
+                      points[i].name, metrics, results[i].seconds,
+                      warnings ? fmt::format(" ({} warning{}: {})", warnings, warnings > 1 ? "s" : "",
+                                             results[i].warnings.front())
+                               : std::string(),
+                      results[i].message.empty() ? "" : ": " + results[i].message);
       log.info(line);
       if (!options.quiet) fmt::print(stderr, "colearn: {}\n", line);
     }
@@ -298,7 +331,10 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
     if (p.cell >= cells.size()) {
       cells.resize(p.cell + 1);
       cells[p.cell].label = p.cell_label;
-      for (std::size_t k = 0; k < experiment.sweep.grid.size(); ++k) cells[p.cell].values.push_back(value_text(p.values[k].second));
+      for (std::size_t k = 0; k < experiment.sweep.grid.size(); ++k) {
+        const std::string label = axis_label(experiment.sweep, k, axis_position(experiment.sweep, k, p.values[k].second));
+        cells[p.cell].values.push_back(label.empty() ? value_text(p.values[k].second) : label);
+      }
     }
     CellStats& c = cells[p.cell];
     ++c.runs;
@@ -306,7 +342,11 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
     if (results[i].status == RunStatus::Completed)
       for (const auto& [name, value] : results[i].final_metrics) c.finals[name].push_back(value);
   }
-  write_tables(folder, experiment, cells);
+  std::vector<std::string> headline;
+  for (const RunResult& r : results)
+    for (const std::string& h : r.headline)
+      if (std::find(headline.begin(), headline.end(), h) == headline.end()) headline.push_back(h);
+  write_tables(folder, experiment, cells, headline);
 
   const SweepOutcome outcome = sweep_outcome(points, results);
   log.info("sweep finished: {}", outcome.counts);

@@ -21,6 +21,9 @@ struct SweepPoint {
   std::string cell_label;  // "learner.params.l0=0.01" ("(all)" for a seeds-only sweep)
 };
 
+/// The `sweep.labels` name of value `value` of grid axis `axis`, or "" if it has none.
+std::string axis_label(const config::Sweep& sweep, std::size_t axis, std::size_t value);
+
 /// Expands the grid (first axis slowest) times the seeds (innermost).
 std::vector<SweepPoint> sweep_points(const config::Experiment& experiment);
 

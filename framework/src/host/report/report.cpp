@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -13,6 +15,8 @@
 
 #include "colearn/error.hpp"
 #include "host/config/node.hpp"
+#include "host/config/resolve.hpp"
+#include "host/plugin/registry.hpp"
 
 namespace colearn::host::run {
 
@@ -20,16 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunRow {
-  std::string folder;  // as found
-  std::string experiment;
-  std::string status;
-  std::string seed;
-  std::map<std::string, double> finals;
-};
-
-RunRow read_run(const fs::path& folder) {
-  const fs::path file = folder / "summary.json";
+nlohmann::json read_json(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw Error(fmt::format("{}: cannot read it", file.string()));
   nlohmann::json j;
@@ -38,39 +33,133 @@ RunRow read_run(const fs::path& folder) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
   }
-  RunRow row;
-  row.folder = folder.filename().string();
   if (!j.is_object()) throw Error(fmt::format("{}: expected a JSON object", file.string()));
-  row.experiment = j.value("/experiment/name"_json_pointer, std::string());
-  row.status = j.value("status", std::string("unknown"));
-  if (j.contains("seed")) row.seed = j["seed"].dump();
-  if (j.contains("final") && j["final"].is_object())
-    for (const auto& [name, value] : j["final"].items())
-      if (value.is_number()) row.finals[name] = value.get<double>();
-  return row;
+  return j;
 }
 
-std::vector<RunRow> collect_runs(const std::vector<std::string>& paths) {
-  std::vector<RunRow> runs;
+std::map<std::string, double> number_map(const nlohmann::json& j, const char* key) {
+  std::map<std::string, double> out;
+  if (j.contains(key) && j[key].is_object())
+    for (const auto& [name, value] : j[key].items())
+      if (value.is_number()) out[name] = value.get<double>();
+  return out;
+}
+
+void flatten(const config::Node& node, const std::string& prefix, std::map<std::string, std::string>& out) {
+  if (node.is_map() && !node.entries.empty()) {
+    for (const auto& [key, value] : node.entries) flatten(value, prefix.empty() ? key : prefix + "." + key, out);
+    return;
+  }
+  if (!prefix.empty()) out[prefix] = node.is_scalar() ? node.scalar : config::flow_text(node);
+}
+
+/// The plugins of the default search path, for filling the defaults of configs written
+/// without them (older runs), so that a default left out does not look like a difference.
+const PluginRegistry& report_registry() {
+  static const PluginRegistry registry = [] {
+    PluginRegistry r;
+    r.scan(PluginRegistry::default_search_path());
+    return r;
+  }();
+  return registry;
+}
+
+/// config.yaml with every plugin default (as a run writes it now); as written if it does
+/// not parse as an experiment.
+config::Node resolved_run_config(const fs::path& file) {
+  const config::Node root = config::load_yaml_file(file.string());
+  try {
+    return config::with_plugin_defaults(config::parse_experiment(root, file.string()), report_registry());
+  } catch (const Error&) {
+    return root;
+  }
+}
+
+bool is_run_folder(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p / "summary.json", ec) || fs::exists(p / "config.yaml", ec);
+}
+
+ReportRun read_run(const fs::path& folder) {
+  ReportRun run;
+  run.path = folder.string();
+  run.folder = folder.filename().string();
+  std::error_code ec;
+  if (fs::exists(folder / "config.yaml", ec)) {
+    try {
+      flatten(resolved_run_config(folder / "config.yaml"), "", run.config);
+    } catch (const Error&) {
+      // A config.yaml that does not parse leaves the run's keys unknown; its metrics still count.
+    }
+  }
+  if (!fs::exists(folder / "summary.json", ec)) {
+    // Killed before colearn wrote any summary (runs of versions that wrote it only at the end).
+    run.status = "killed";
+    run.message = "no summary.json: the process ended before writing it";
+    if (const auto name = run.config.find("name"); name != run.config.end()) run.experiment = name->second;
+    return run;
+  }
+  const nlohmann::json j = read_json(folder / "summary.json");
+  run.experiment = j.value("/experiment/name"_json_pointer, std::string());
+  run.status = j.value("status", std::string("unknown"));
+  run.message = j.value("message", std::string());
+  run.finals = number_map(j, "final");
+  run.best = number_map(j, "best");
+  if (j.contains("headline") && j["headline"].is_array())
+    for (const auto& h : j["headline"])
+      if (h.is_string()) run.headline.push_back(h.get<std::string>());
+  return run;
+}
+
+}  // namespace
+
+std::vector<ReportRun> collect_report_runs(const std::vector<std::string>& paths) {
+  std::vector<ReportRun> runs;
   for (const std::string& path : paths) {
     const fs::path p(path);
     std::error_code ec;
     if (!fs::is_directory(p, ec)) throw Error(fmt::format("{}: not a folder", path));
-    if (fs::exists(p / "summary.json")) {
+    if (is_run_folder(p) && !fs::exists(p / "sweep.log", ec)) {
       runs.push_back(read_run(p));
       continue;
     }
     std::vector<fs::path> inside;
     for (const auto& entry : fs::directory_iterator(p, ec))
-      if (entry.is_directory() && fs::exists(entry.path() / "summary.json")) inside.push_back(entry.path());
+      if (entry.is_directory() && is_run_folder(entry.path())) inside.push_back(entry.path());
     if (inside.empty())
-      throw Error(fmt::format("{}: neither a run folder (no summary.json) nor a sweep folder (no run folders inside)",
+      throw Error(fmt::format("{}: neither a run folder (no summary.json or config.yaml) nor a sweep folder (no run "
+                              "folders inside)",
                               path));
     std::sort(inside.begin(), inside.end());
     for (const auto& f : inside) runs.push_back(read_run(f));
   }
   return runs;
 }
+
+std::vector<std::string> differing_keys(const std::vector<ReportRun>& runs) {
+  const auto ignored = [](const std::string& key) {
+    for (const char* prefix : {"output", "data_dir", "plugin_path", "description"})
+      if (key == prefix || key.rfind(std::string(prefix) + ".", 0) == 0) return true;
+    return false;
+  };
+  std::vector<std::string> keys;
+  std::set<std::string> seen;
+  for (const ReportRun& r : runs)
+    for (const auto& [key, _] : r.config)
+      if (!ignored(key) && seen.insert(key).second) keys.push_back(key);
+  std::vector<std::string> differing;
+  for (const std::string& key : keys) {
+    std::set<std::string> values;
+    for (const ReportRun& r : runs) {
+      const auto it = r.config.find(key);
+      values.insert(it == r.config.end() ? std::string("\x01missing") : it->second);
+    }
+    if (values.size() > 1) differing.push_back(key);
+  }
+  return differing;
+}
+
+namespace {
 
 std::string number_text(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : ""; }
 
@@ -189,27 +278,9 @@ Reference read_reference(const std::string& file) {
   return ref;
 }
 
-std::string plain_report(const std::vector<RunRow>& runs, const std::string& format) {
-  std::set<std::string> metrics;
-  for (const auto& r : runs)
-    for (const auto& [name, _] : r.finals) metrics.insert(name);
-  std::vector<std::string> header{"run", "experiment", "seed", "status"};
-  header.insert(header.end(), metrics.begin(), metrics.end());
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& r : runs) {
-    std::vector<std::string> row{r.folder, r.experiment, r.seed, r.status};
-    for (const auto& m : metrics) {
-      const auto it = r.finals.find(m);
-      row.push_back(it == r.finals.end() ? "" : number_text(it->second));
-    }
-    rows.push_back(std::move(row));
-  }
-  return render(header, rows, format);
-}
-
-std::string reference_report(const std::vector<RunRow>& runs, const Reference& ref, const std::string& format) {
+std::string reference_report(const std::vector<ReportRun>& runs, const Reference& ref, const std::string& format) {
   // Completed runs per reference row, averaged over seeds.
-  std::map<std::string, std::vector<const RunRow*>> by_row;
+  std::map<std::string, std::vector<const ReportRun*>> by_row;
   std::vector<std::string> unmatched;
   for (const auto& r : runs) {
     const auto mapped = ref.experiments.find(r.experiment);
@@ -223,7 +294,7 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
   }
   // The runs feeding a cell: its source experiment's completed runs, else the row's runs.
   auto runs_for = [&](const std::string& row, const std::string& column, std::string& metric) {
-    std::vector<const RunRow*> chosen;
+    std::vector<const ReportRun*> chosen;
     const auto cells = ref.sources.find(row);
     if (cells != ref.sources.end())
       if (const auto source = cells->second.find(column); source != cells->second.end()) {
@@ -243,14 +314,14 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
   }
   std::vector<std::vector<std::string>> rows;
   for (const auto& [name, numbers] : ref.rows) {
-    std::set<const RunRow*> used;
+    std::set<const ReportRun*> used;
     std::vector<std::string> row{name, ""};
     for (const auto& c : ref.columns) {
       std::string metric;
-      const std::vector<const RunRow*> ours = runs_for(name, c, metric);
+      const std::vector<const ReportRun*> ours = runs_for(name, c, metric);
       used.insert(ours.begin(), ours.end());
       std::vector<double> xs;
-      for (const RunRow* r : ours)
+      for (const ReportRun* r : ours)
         if (auto it = r->finals.find(metric); it != r->finals.end()) xs.push_back(it->second * ref.scale);
       std::string cell;
       if (!xs.empty()) {
@@ -283,14 +354,267 @@ std::string reference_report(const std::vector<RunRow>& runs, const Reference& r
   return out;
 }
 
+// --- the default report: differing keys and headline metrics ---------------------------
+
+/// '*' matches any text (possibly empty); everything else literally.
+bool glob_match(const std::string& pattern, const std::string& text) {
+  std::size_t p = 0, t = 0, star = std::string::npos, resume = 0;
+  while (t < text.size()) {
+    if (p < pattern.size() && pattern[p] == text[t]) {
+      ++p;
+      ++t;
+    } else if (p < pattern.size() && pattern[p] == '*') {
+      star = p++;
+      resume = t;
+    } else if (star != std::string::npos) {
+      p = star + 1;
+      t = ++resume;
+    } else {
+      return false;
+    }
+  }
+  while (p < pattern.size() && pattern[p] == '*') ++p;
+  return p == pattern.size();
+}
+
+std::vector<std::string> metric_columns(const std::vector<ReportRun>& runs, const std::vector<std::string>& wanted) {
+  std::vector<std::string> columns;
+  std::set<std::string> seen;
+  const auto add = [&](const std::string& m) {
+    if (seen.insert(m).second) columns.push_back(m);
+  };
+  std::set<std::string> all;
+  for (const ReportRun& r : runs)
+    for (const auto& [name, _] : r.finals) all.insert(name);
+  if (wanted.empty()) {
+    for (const ReportRun& r : runs)
+      for (const std::string& h : r.headline) add(h);
+    // Runs that declare no headline (written by older versions) show every final metric.
+    if (columns.empty())
+      for (const std::string& m : all) add(m);
+    return columns;
+  }
+  for (const std::string& w : wanted) {
+    if (w == "all") {
+      for (const std::string& m : all) add(m);
+    } else if (w.find('*') != std::string::npos) {
+      for (const std::string& m : all)
+        if (glob_match(w, m)) add(m);
+    } else {
+      add(w);
+    }
+  }
+  return columns;
+}
+
+/// metrics.csv of a run: its columns and numeric rows (text cells NaN).
+struct EpochTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  std::ptrdiff_t column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    return it == columns.end() ? -1 : it - columns.begin();
+  }
+};
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cell += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.push_back(cell);
+      cell.clear();
+    } else {
+      cell += c;
+    }
+  }
+  cells.push_back(cell);
+  return cells;
+}
+
+EpochTable read_epochs(const std::string& folder) {
+  EpochTable table;
+  std::ifstream in(fs::path(folder) / "metrics.csv");
+  std::string line;
+  if (!std::getline(in, line)) return table;
+  table.columns = split_csv_line(line);
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::vector<double> row;
+    for (const std::string& cell : split_csv_line(line)) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      row.push_back(!cell.empty() && *end == '\0' ? v : std::numeric_limits<double>::quiet_NaN());
+    }
+    row.resize(table.columns.size(), std::numeric_limits<double>::quiet_NaN());
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+/// The --at choice, parsed once.
+struct AtChoice {
+  enum class Kind { Last, Best, Min, Max, Epoch } kind = Kind::Last;
+  long epoch = 0;
+  std::string text = "last";
+};
+
+AtChoice parse_at(const std::string& text) {
+  AtChoice at;
+  at.text = text;
+  if (text == "last") at.kind = AtChoice::Kind::Last;
+  else if (text == "best") at.kind = AtChoice::Kind::Best;
+  else if (text == "min") at.kind = AtChoice::Kind::Min;
+  else if (text == "max") at.kind = AtChoice::Kind::Max;
+  else if (text.rfind("epoch=", 0) == 0) {
+    at.kind = AtChoice::Kind::Epoch;
+    char* end = nullptr;
+    const std::string n = text.substr(6);
+    at.epoch = std::strtol(n.c_str(), &end, 10);
+    if (n.empty() || *end != '\0' || at.epoch < 1)
+      throw Error(fmt::format("report: --at epoch=N: expected an epoch number >= 1, got '{}'", n));
+  } else {
+    throw Error(fmt::format("report: --at: expected last, best, min, max or epoch=N, got '{}'", text));
+  }
+  return at;
+}
+
+double metric_value(const ReportRun& run, const std::string& metric, const AtChoice& at, const EpochTable& epochs) {
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  const auto from = [&](const std::map<std::string, double>& values) {
+    const auto it = values.find(metric);
+    return it == values.end() ? none : it->second;
+  };
+  if (at.kind == AtChoice::Kind::Last) return from(run.finals);
+  if (at.kind == AtChoice::Kind::Best) return from(run.best);
+  const std::ptrdiff_t c = epochs.column(metric);
+  if (c < 0) return none;
+  if (at.kind == AtChoice::Kind::Epoch) {
+    const std::ptrdiff_t e = epochs.column("epoch");
+    for (const auto& row : epochs.rows)
+      if (e >= 0 && row[static_cast<std::size_t>(e)] == static_cast<double>(at.epoch)) return row[static_cast<std::size_t>(c)];
+    return none;
+  }
+  double out = none;
+  for (const auto& row : epochs.rows) {
+    const double v = row[static_cast<std::size_t>(c)];
+    if (!std::isfinite(v)) continue;
+    if (std::isnan(out) || (at.kind == AtChoice::Kind::Min ? v < out : v > out)) out = v;
+  }
+  return out;
+}
+
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> cells;  // text as shown
+  std::vector<std::vector<double>> numbers;     // NaN for text cells (json, sorting)
+};
+
+void sort_table(Table& table, const std::string& sort) {
+  if (sort.empty()) return;
+  const bool descending = sort[0] == '-';
+  const std::string name = descending ? sort.substr(1) : sort;
+  const auto it = std::find(table.header.begin(), table.header.end(), name);
+  if (it == table.header.end())
+    throw Error(fmt::format("report: --sort: '{}' is not a column of this report; columns: {}", name,
+                            fmt::join(table.header, ", ")));
+  const std::size_t c = static_cast<std::size_t>(it - table.header.begin());
+  std::vector<std::size_t> order(table.cells.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double x = table.numbers[a][c], y = table.numbers[b][c];
+    if (std::isnan(x) != std::isnan(y)) return std::isnan(y);  // blanks and text last
+    if (!std::isnan(x)) return descending ? x > y : x < y;
+    return descending ? table.cells[a][c] > table.cells[b][c] : table.cells[a][c] < table.cells[b][c];
+  });
+  Table sorted{table.header, {}, {}};
+  for (std::size_t i : order) {
+    sorted.cells.push_back(table.cells[i]);
+    sorted.numbers.push_back(table.numbers[i]);
+  }
+  table = std::move(sorted);
+}
+
+std::string runs_report(const std::vector<ReportRun>& runs, const ReportOptions& options) {
+  const AtChoice at = parse_at(options.at);
+  const std::vector<std::string> keys = differing_keys(runs);
+  const std::vector<std::string> metrics = metric_columns(runs, options.metrics);
+  const bool need_epochs = at.kind != AtChoice::Kind::Last && at.kind != AtChoice::Kind::Best;
+
+  Table table;
+  table.header = {"run", "status"};
+  table.header.insert(table.header.end(), keys.begin(), keys.end());
+  table.header.insert(table.header.end(), metrics.begin(), metrics.end());
+  for (const ReportRun& r : runs) {
+    const EpochTable epochs = need_epochs ? read_epochs(r.path) : EpochTable{};
+    std::vector<std::string> row{r.folder, r.status};
+    std::vector<double> numbers(2, std::numeric_limits<double>::quiet_NaN());
+    for (const std::string& k : keys) {
+      const auto it = r.config.find(k);
+      row.push_back(it == r.config.end() ? "" : it->second);
+      char* end = nullptr;
+      const double v = it == r.config.end() ? NAN : std::strtod(it->second.c_str(), &end);
+      numbers.push_back(it != r.config.end() && !it->second.empty() && *end == '\0' ? v : NAN);
+    }
+    for (const std::string& m : metrics) {
+      const double v = metric_value(r, m, at, epochs);
+      row.push_back(number_text(v));
+      numbers.push_back(std::isfinite(v) ? v : NAN);
+    }
+    table.cells.push_back(std::move(row));
+    table.numbers.push_back(std::move(numbers));
+  }
+  sort_table(table, options.sort);
+
+  if (options.format == "json") {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t i = 0; i < table.cells.size(); ++i) {
+      nlohmann::json row = {{"run", table.cells[i][0]}, {"status", table.cells[i][1]}};
+      nlohmann::json config = nlohmann::json::object(), values = nlohmann::json::object();
+      for (std::size_t k = 0; k < keys.size(); ++k) config[keys[k]] = table.cells[i][2 + k];
+      for (std::size_t m = 0; m < metrics.size(); ++m) {
+        const double v = table.numbers[i][2 + keys.size() + m];
+        values[metrics[m]] = std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+      }
+      row["config"] = config;
+      row["metrics"] = values;
+      row["at"] = at.text;
+      out.push_back(row);
+    }
+    return out.dump(2) + "\n";
+  }
+  std::string text = render(table.header, table.cells, options.format);
+  if (options.format == "md") {
+    if (at.kind != AtChoice::Kind::Last) text += fmt::format("\nmetrics at: {}\n", at.text);
+    std::vector<std::string> problems;
+    for (const ReportRun& r : runs)
+      if (r.status != "completed" && !r.message.empty()) problems.push_back(fmt::format("{}: {}", r.folder, r.message));
+    if (!problems.empty()) text += fmt::format("\n{}\n", fmt::join(problems, "\n"));
+  }
+  return text;
+}
+
 }  // namespace
 
 std::string make_report(const ReportOptions& options) {
-  if (options.format != "md" && options.format != "csv")
-    throw Error(fmt::format("report: --format: expected md or csv, got '{}'", options.format));
+  if (options.format != "md" && options.format != "csv" && options.format != "json")
+    throw Error(fmt::format("report: --format: expected md, csv or json, got '{}'", options.format));
   if (options.paths.empty()) throw Error("report: expected at least one run or sweep folder");
-  const std::vector<RunRow> runs = collect_runs(options.paths);
-  if (options.reference.empty()) return plain_report(runs, options.format);
+  const std::vector<ReportRun> runs = collect_report_runs(options.paths);
+  if (options.reference.empty()) return runs_report(runs, options);
   return reference_report(runs, read_reference(options.reference), options.format);
 }
 

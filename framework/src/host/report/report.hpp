@@ -2,6 +2,7 @@
 // its runs), optionally beside reference numbers (e.g. the paper's Table I).
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -10,11 +11,40 @@ namespace colearn::host::run {
 struct ReportOptions {
   std::vector<std::string> paths;  // run folders or sweep folders
   std::string reference;           // YAML of reference numbers ("" = none), see docs/experiments.md
-  std::string format = "md";       // md | csv
+  std::string format = "md";       // md | csv | json
+  /// Metric columns: empty = each run's headline metrics (summary.json "headline"); "all" =
+  /// every final metric; otherwise names, where '*' matches any text ("test_acc_*").
+  std::vector<std::string> metrics;
+  /// Which value of a metric: last (summary.json "final"), best ("best": max accuracy, min
+  /// MSE), min / max over the rows of metrics.csv, or epoch=N (that row of metrics.csv).
+  std::string at = "last";
+  /// Column to sort the rows by (a metric, a config key, run or status); "-NAME" descending.
+  std::string sort;
 };
 
-/// The report text. Throws colearn::Error naming the path for a folder without
-/// summary.json (or runs), an unreadable summary, or a bad reference file
+/// One run of a report: a folder with summary.json, or one whose run never wrote it.
+struct ReportRun {
+  std::string path;    // the folder as found
+  std::string folder;  // its last component
+  std::string experiment;
+  std::string status;  // summary.json's status; "killed" when the process is gone (run_state.hpp)
+  std::string message;
+  std::map<std::string, double> finals, best;
+  std::vector<std::string> headline;           // summary.json "headline"
+  std::map<std::string, std::string> config;   // config.yaml flattened: dotted key -> one-line value
+};
+
+/// The runs under `paths` (a sweep folder stands for its run folders, in name order).
+/// Throws colearn::Error naming a path that is neither.
+std::vector<ReportRun> collect_report_runs(const std::vector<std::string>& paths);
+
+/// The config keys whose values differ between `runs` (a key missing in some run counts
+/// as differing), in first-seen order; machine-specific keys (output, data_dir,
+/// plugin_path) and description are left out.
+std::vector<std::string> differing_keys(const std::vector<ReportRun>& runs);
+
+/// The report text. Throws colearn::Error naming the path for a folder that is neither a
+/// run nor a sweep, an unreadable summary, a bad option, or a bad reference file
 /// (config::LocatedError at FILE:LINE:COL).
 std::string make_report(const ReportOptions& options);
 

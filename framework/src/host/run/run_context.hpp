@@ -56,6 +56,11 @@ struct RunSummary {
   nlohmann::json extra = nlohmann::json::object();
   /// Problems that did not stop the run (e.g. "gnuplot not found: no plots").
   std::vector<std::string> warnings;
+  /// Where the numbers come from (provenance.hpp), recorded by the runner at the start.
+  nlohmann::json provenance = nlohmann::json::object();
+  /// The task's headline metrics, names in `final_metrics`: what `colearn report` and
+  /// sweep.md show by default (test accuracy per output; tracking RMS and chattering).
+  std::vector<std::string> headline;
 
   /// Marks the run stopped, keeping the first non-completed status and its message.
   void stop(RunStatus s, std::string why) {

@@ -74,6 +74,8 @@ nlohmann::json summary_json(const RunContext& ctx, const RunTimes& times) {
     j["convergence_held"] = all_held;
     j["final"]["convergence_held"] = all_held ? 1 : 0;
   }
+  j["provenance"] = s.provenance;
+  j["headline"] = s.headline;
   j["warnings"] = s.warnings;
   j["started"] = times.started;
   j["finished"] = times.finished;

@@ -307,6 +307,10 @@ void run_supervised_task(RunContext& ctx) {
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
                experiment.seed);
 
+  // Headline: how well each output does on held-out data (train data if there is no test split).
+  const char* split = dataset->size(Split::Test) > 0 ? "test_" : "train_";
+  for (const std::string& output : learner->output_names())
+    ctx.summary.headline.push_back(fmt::format("{}{}{}", split, info.num_classes > 0 ? "acc_" : "mse_", output));
   const TrainingOutcome outcome = train_supervised(ctx, *learner, *dataset, TrainingPlan::from_experiment(experiment));
   if (outcome.status == RunStatus::Diverged) return;  // NaN weights are not worth keeping
   std::ostringstream weights;

@@ -220,6 +220,8 @@ void run_control_task(RunContext& ctx) {
         final[fmt::format("{}_chatter_hf_q{}", name, j)] = chatter.hf_per_joint(j);
       }
       rms_by_mode[mode] = tracking.rms_error;
+      for (const char* measure : {"_rms_error", "_chatter_d2", "_chatter_hf"})
+        ctx.summary.headline.push_back(name + measure);
       modes_json[name] = {{"steps", record.steps_done},
                           {"rms_error", tracking.rms_error},
                           {"max_error", tracking.max_error},
