@@ -415,7 +415,7 @@ TEST_CASE("help, --version, usage errors and report errors", "[cli]") {
   CHECK(help.exit_code == 0);
   for (const char* c : {"run FILE", "validate FILE", "plugins", "report PATH"}) CHECK_THAT(help.out, Catch::Contains(c));
   // Every verb explains itself.
-  for (const std::string verb : {"run", "validate", "plugins", "report", "kinematics"}) {
+  for (const std::string verb : {"run", "validate", "plugins", "report", "kinematics", "sweep"}) {
     INFO(verb);
     const Result own = colearn_cli(tmp, {verb, "--help"});
     CHECK(own.exit_code == 0);
@@ -658,4 +658,163 @@ TEST_CASE("summary.json records provenance: build, compiler, CPU and the experim
   std::string expected = read_file(p.tmp.file("hash.txt"));
   expected = expected.substr(0, expected.find('\n'));
   CHECK(d["diff_hash"] == expected);
+}
+
+namespace {
+
+/// Waits (up to 60 s) until `ready()` holds; false if it never did.
+template <class F>
+bool wait_until(F ready) {
+  for (int i = 0; i < 3000; ++i) {
+    if (ready()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+std::string status_in(const fs::path& folder) {
+  std::error_code ec;
+  if (!fs::exists(folder / "summary.json", ec)) return "";
+  try {
+    return summary_of(folder.string()).value("status", "");
+  } catch (const std::exception&) {
+    return "";  // caught between the temp file and the rename: not yet readable
+  }
+}
+
+fs::path only_subfolder(const std::string& parent) {
+  fs::path found;
+  std::error_code ec;
+  if (!fs::exists(parent, ec)) return found;
+  for (const auto& e : fs::directory_iterator(parent))
+    if (e.is_directory()) found = e.path();
+  return found;
+}
+
+}  // namespace
+
+TEST_CASE("a running run says so in summary.json; killed, report shows it as killed", "[cli][lifecycle]") {
+  Project p("", 2000, 50);
+  const pid_t pid =
+      start(p.tmp, {"run", p.experiment, "--out", p.runs, "schedule.phases=[{phase: train, epochs: 100000}]"}, "long");
+  fs::path folder;
+  REQUIRE(wait_until([&] {
+    folder = only_subfolder(p.runs);
+    return !folder.empty() && status_in(folder) == "running";
+  }));
+  const auto s = summary_of(folder.string());
+  CHECK(s["process"]["pid"] == pid);
+  CHECK_FALSE(s["process"]["host"].get<std::string>().empty());
+  CHECK(s["heartbeat_unix"].get<double>() > 0);
+  CHECK(s["heartbeat_seconds"].get<double>() > 0);
+  // While it runs, report shows it running.
+  const Result live = colearn_cli(p.tmp, {"report", folder.string(), "--format", "csv"});
+  CHECK_THAT(live.out, Catch::Contains(folder.filename().string() + ",running"));
+
+  ::kill(pid, SIGKILL);
+  const Result killed_run = finish(p.tmp, pid, "long");
+  CHECK(killed_run.exit_code == 128 + SIGKILL);
+  CHECK(status_in(folder) == "running");  // nothing could write the final summary
+  const Result report = colearn_cli(p.tmp, {"report", folder.string()});
+  INFO(report.err);
+  REQUIRE(report.exit_code == 0);
+  CHECK_THAT(report.out, Catch::Contains("| killed |"));
+  CHECK_THAT(report.out, Catch::Contains("is gone"));
+}
+
+TEST_CASE("a killed sweep: its finished points are reported, status lists every point, resume completes it",
+          "[cli][lifecycle][sweep]") {
+  Project p(R"(sweep:
+  grid:
+    learner.params.learning_rate: [0.5, 0.2, 0.05]
+)", 2000, 50);
+  const std::string epochs = "schedule.phases=[{phase: train, epochs: 80}]";
+  // The same sweep, uninterrupted: what the resumed one must give.
+  const Result whole = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.tmp.file("whole"), "--quiet", epochs});
+  INFO(whole.err);
+  REQUIRE(whole.exit_code == 0);
+
+  const pid_t pid = start(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", epochs}, "sweep");
+  fs::path sweep;
+  REQUIRE(wait_until([&] {
+    sweep = only_subfolder(p.runs);
+    return !sweep.empty() && fs::exists(sweep / "manifest.json");
+  }));
+  // The manifest is there before the first point is done: every point, its config and hash.
+  const auto manifest = nlohmann::json::parse(read_file((sweep / "manifest.json").string()));
+  REQUIRE(manifest["points"].size() == 3);
+  CHECK(manifest["points"][1]["name"] == "002-learner.params.learning_rate=0.2");
+  CHECK_THAT(manifest["points"][1]["config"].get<std::string>(), Catch::Contains("learning_rate: 0.2"));
+  CHECK(manifest["config_hash"].get<std::string>().size() == 16);
+  REQUIRE(wait_until([&] {
+    return status_in(sweep / "001-learner.params.learning_rate=0.5") == "completed" &&
+           status_in(sweep / "002-learner.params.learning_rate=0.2") == "running";
+  }));
+  ::kill(pid, SIGKILL);
+  finish(p.tmp, pid, "sweep");
+  CHECK_FALSE(fs::exists(sweep / "sweep.md"));  // killed before its tables
+
+  const Result status = colearn_cli(p.tmp, {"sweep", "status", sweep.string()});
+  INFO(status.err);
+  REQUIRE(status.exit_code == 0);
+  CHECK_THAT(status.out, Catch::Contains("3 point(s): 1 completed, 1 killed, 1 pending"));
+  CHECK_THAT(status.out, Catch::Contains("| 1 | 002-learner.params.learning_rate=0.2 | killed |"));
+  CHECK_THAT(status.out, Catch::Contains("| 2 | 003-learner.params.learning_rate=0.05 | pending |"));
+
+  const Result report = colearn_cli(p.tmp, {"report", sweep.string(), "--format", "csv"});
+  INFO(report.err);
+  REQUIRE(report.exit_code == 0);
+  CHECK_THAT(report.out, Catch::Contains("001-learner.params.learning_rate=0.5,completed,0.5,"));
+  CHECK_THAT(report.out, Catch::Contains("002-learner.params.learning_rate=0.2,killed,0.2,"));
+
+  const Result resumed = colearn_cli(p.tmp, {"sweep", "resume", sweep.string(), "--quiet"});
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(resumed.last_line() == sweep.string());
+  CHECK_THAT(colearn_cli(p.tmp, {"sweep", "status", sweep.string()}).out, Catch::Contains("3 point(s): 3 completed"));
+  CHECK(fs::exists(sweep / "attempts" / "002-learner.params.learning_rate=0.2-1" / "config.yaml"));
+  for (const char* point : {"001-learner.params.learning_rate=0.5", "002-learner.params.learning_rate=0.2",
+                            "003-learner.params.learning_rate=0.05"}) {
+    INFO(point);
+    CHECK(without_timing(read_file((sweep / point / "metrics.csv").string())) ==
+          without_timing(read_file(whole.last_line() + "/" + point + "/metrics.csv")));
+  }
+  CHECK(read_file((sweep / "sweep.csv").string()) == read_file(whole.last_line() + "/sweep.csv"));
+
+  // Nothing left to do: resume runs nothing. A changed experiment is refused.
+  const Result again = colearn_cli(p.tmp, {"sweep", "resume", sweep.string()});
+  CHECK(again.exit_code == 0);
+  CHECK_THAT(again.err, Catch::Contains("0 of 3 point(s) to run"));
+  p.write("exp.yaml", R"(sweep:
+  grid:
+    learner.params.learning_rate: [0.5, 0.2, 0.01]
+)");
+  const Result changed = colearn_cli(p.tmp, {"sweep", "resume", sweep.string()});
+  CHECK(changed.exit_code == 2);
+  CHECK_THAT(changed.err, Catch::Contains("the experiment changed since this sweep started"));
+}
+
+TEST_CASE("run --manifest DIR --index I runs one point from the manifest's config", "[cli][sweep]") {
+  Project p(R"(sweep:
+  grid:
+    learner.params.learning_rate: [0.5, 0.05]
+)");
+  const Result sweep = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  REQUIRE(sweep.exit_code == 0);
+  const fs::path dir = sweep.last_line();
+  const std::string point = (dir / "002-learner.params.learning_rate=0.05").string();
+  const std::string before = without_timing(read_file(point + "/metrics.csv"));
+  // A completed point is not run again.
+  const Result done = colearn_cli(p.tmp, {"run", "--manifest", dir.string(), "--index", "1"});
+  CHECK(done.exit_code == 0);
+  CHECK_THAT(done.err, Catch::Contains("already completed"));
+  // After a crash (here: the folder gone), the point runs again to the same numbers.
+  fs::remove_all(point);
+  const Result again = colearn_cli(p.tmp, {"run", "--manifest", dir.string(), "--index=1", "--quiet"});
+  INFO(again.err);
+  REQUIRE(again.exit_code == 0);
+  CHECK(again.last_line() == point);
+  CHECK(without_timing(read_file(point + "/metrics.csv")) == before);
+  CHECK(colearn_cli(p.tmp, {"run", "--manifest", dir.string(), "--index", "2"}).exit_code == 2);
+  CHECK(colearn_cli(p.tmp, {"run", "--manifest", dir.string()}).exit_code == 2);
 }

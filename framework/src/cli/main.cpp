@@ -2,6 +2,7 @@
 // see `colearn help`, `colearn VERB --help` and docs/experiments.md ("Command line").
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/report/report.hpp"
 #include "host/engine/runner.hpp"
+#include "host/engine/sweep.hpp"
 
 namespace {
 
@@ -33,7 +35,7 @@ struct Verb {
 };
 
 const Verb kVerbs[] = {
-    {"run", "FILE [KEY=VALUE ...] [-m] [--cfg] [--out DIR] [-j N] [--quiet]",
+    {"run", "FILE [KEY=VALUE ...] [-m] [--cfg] [--out DIR] [-j N] [--quiet] | --manifest DIR --index I",
      "Runs an experiment (or its sweep) into a new run folder.",
      R"(  Runs the experiment FILE into a new run folder <output.dir or DIR>/<YYYYmmdd-HHMMSS>-<name>.
   With a `sweep:` section (or -m), runs every point (N at a time) into a sweep folder.
@@ -52,8 +54,20 @@ const Verb kVerbs[] = {
     --out DIR       parent folder of the run (default: the experiment's output.dir)
     -j N, --jobs N  sweep points run at once (default 1)
     -q, --quiet     no log echo and no progress line on stderr
+  colearn run --manifest DIR --index I runs point I (0-based) of the sweep folder DIR from its
+  config in DIR/manifest.json (what a cluster launcher's array task does).
   exit: 0 completed, 1 failed or diverged, 2 configuration error (nothing was written),
         130 interrupted (Ctrl-C; twice to quit at once).
+)"},
+    {"sweep", "status DIR | resume DIR [-j N] [--quiet]", "Shows or continues a sweep from its folder.",
+     R"(  status DIR   every point of the sweep folder DIR (from its manifest.json) with its status:
+               completed, running, killed (its process is gone), failed, interrupted,
+               diverged or pending (not started), and the counts.
+  resume DIR   runs every point that is not completed or diverged, -j N at a time (a killed,
+               failed or interrupted point's folder is kept in DIR/attempts/), and rewrites
+               sweep.csv and sweep.md. Refused (exit 2) when the experiment file with the
+               sweep's overrides no longer composes to the configuration the sweep started
+               with (config hash in manifest.json).
 )"},
     {"validate", "FILE [KEY=VALUE ...] [-m]", "Checks an experiment without running it.",
      R"(  Composes and checks FILE, its overrides (as for run) and its plugins' parameters without
@@ -127,13 +141,25 @@ int parse_jobs(const std::string& text) {
   return static_cast<int>(n);
 }
 
+/// A point index: a non-negative integer.
+std::size_t parse_index(const std::string& text) {
+  char* end = nullptr;
+  const long long n = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || n < 0)
+    throw UsageError(fmt::format("--index: expected a point number >= 0, got '{}'", text));
+  return static_cast<std::size_t>(n);
+}
+
 int command_run(const std::vector<std::string>& args) {
-  std::string file;
+  std::string file, manifest;
+  std::optional<std::size_t> index;
   std::vector<std::string> overrides;
   run::RunOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a == "-m" || a == "--multirun") options.multirun = true;
+    if (a == "--manifest" || a.rfind("--manifest=", 0) == 0) manifest = option_value(args, i, "--manifest");
+    else if (a == "--index" || a.rfind("--index=", 0) == 0) index = parse_index(option_value(args, i, "--index"));
+    else if (a == "-m" || a == "--multirun") options.multirun = true;
     else if (a == "--cfg") options.print_config = true;
     else if (a == "--out" || a.rfind("--out=", 0) == 0) options.out_dir = option_value(args, i, "--out");
     else if (a == "-j" || a == "--jobs") options.jobs = parse_jobs(option_value(args, i, a));
@@ -143,6 +169,12 @@ int command_run(const std::vector<std::string>& args) {
     else if (is_flag(a)) throw UsageError(fmt::format("run: unknown option '{}'", a));
     else if (file.empty()) file = a;
     else overrides.push_back(a);
+  }
+  if (!manifest.empty() || index) {
+    if (manifest.empty() || !index) throw UsageError("run: --manifest DIR and --index I go together");
+    if (!file.empty() || !overrides.empty())
+      throw UsageError("run --manifest: the point's config is in the manifest; no FILE or overrides");
+    return run::run_manifest_point(manifest, *index, options);
   }
   if (file.empty()) throw UsageError("run: expected an experiment FILE");
   return run::run_experiment_file(file, overrides, options);
@@ -166,6 +198,30 @@ int command_validate(const std::vector<std::string>& args) {
   run::validate_experiment(experiment, registry);
   fmt::print("{}: ok\n", file);
   return 0;
+}
+
+int command_sweep(const std::vector<std::string>& args) {
+  if (args.empty()) throw UsageError("sweep: expected status DIR or resume DIR");
+  const std::string& action = args[0];
+  std::string folder;
+  run::RunOptions options;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-j" || a == "--jobs") options.jobs = parse_jobs(option_value(args, i, a));
+    else if (a.rfind("--jobs=", 0) == 0) options.jobs = parse_jobs(a.substr(7));
+    else if (a.rfind("-j", 0) == 0 && a.size() > 2) options.jobs = parse_jobs(a.substr(2));
+    else if (a == "--quiet" || a == "-q") options.quiet = true;
+    else if (is_flag(a)) throw UsageError(fmt::format("sweep: unknown option '{}'", a));
+    else if (folder.empty()) folder = a;
+    else throw UsageError(fmt::format("sweep {}: one sweep folder, got also '{}'", action, a));
+  }
+  if (folder.empty()) throw UsageError(fmt::format("sweep {}: expected a sweep folder DIR", action));
+  if (action == "status") {
+    fmt::print("{}", run::sweep_status(folder));
+    return 0;
+  }
+  if (action == "resume") return run::resume_sweep(folder, options);
+  throw UsageError(fmt::format("sweep: unknown action '{}'; expected status or resume", action));
 }
 
 int command_plugins(const std::vector<std::string>& args) {
@@ -236,6 +292,7 @@ int dispatch(const std::vector<std::string>& argv) {
     return 0;
   }
   if (command == "run") return command_run(args);
+  if (command == "sweep") return command_sweep(args);
   if (command == "validate") return command_validate(args);
   if (command == "plugins") return command_plugins(args);
   if (command == "report") return command_report(args);

@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -17,6 +18,7 @@
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
 #include "host/run/files/provenance.hpp"
+#include "host/run/files/run_state.hpp"
 #include "host/run/files/summary.hpp"
 #include "host/run/training/training_loop.hpp"
 #include "host/engine/sweep.hpp"
@@ -113,6 +115,19 @@ void warn_violated_certificates(RunContext& ctx) {
 }
 }  // namespace
 
+namespace {
+/// summary.json while the run runs: what is known at the start, status "running", the
+/// process (pid, host) and, added by the Heartbeat, the time of the last heartbeat.
+nlohmann::json running_summary(const RunContext& ctx, const RunTimes& times) {
+  nlohmann::json j = summary_json(ctx, times);
+  j["status"] = "running";
+  j["message"] = "";
+  j["process"] = this_process();
+  j["heartbeat_seconds"] = kHeartbeatSeconds;
+  return j;
+}
+}  // namespace
+
 int exit_code(const RunResult& result) {
   switch (result.status) {
     case RunStatus::Completed: return 0;
@@ -135,12 +150,14 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
   times.started = timestamp_iso8601();
   ctx.summary.provenance = build_provenance();
   ctx.summary.provenance["experiment_repository"] = experiment_repository(experiment.file);
+  std::optional<Heartbeat> heartbeat;  // summary.json says "running" until the final one replaces it
   try {
     ctx.log.open(ctx.folder.file("run.log"), console);
     ctx.log.info("colearn {}: experiment '{}' ({}), task {}, seed {}", framework_version(), experiment.name,
                  experiment.file, experiment.task, experiment.seed);
     ctx.log.info("run folder {}", result.folder);
     ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
+    heartbeat.emplace(ctx.folder.file("summary.json"), running_summary(ctx, times));
     if (experiment.task == "supervised") {
       run_supervised_task(ctx);
     } else if (experiment.task == "control") {
@@ -169,10 +186,13 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
     }
   }
 
+  heartbeat.reset();  // stopped before the final summary, so nothing overwrites it
   times.finished = timestamp_iso8601();
   times.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   try {
-    ctx.folder.write_file_atomic("summary.json", summary_json(ctx, times).dump(2) + "\n");
+    nlohmann::json summary = summary_json(ctx, times);
+    summary["process"] = this_process();
+    ctx.folder.write_file_atomic("summary.json", summary.dump(2) + "\n");
   } catch (const std::exception& error) {
     ctx.summary.stop(RunStatus::Failed, error.what());
     ctx.log.warn("{}", error.what());
@@ -214,7 +234,11 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
   const std::string parent = options.out_dir.empty() ? experiment.output.dir : options.out_dir;
   install_interrupt_handlers();
   if (!experiment.sweep.empty()) {
-    const auto [folder, code] = run_sweep(experiment, registry, parent, options);
+    SweepOrigin origin;
+    origin.file = absolute_folder(file);
+    origin.overrides = overrides;
+    origin.multirun = options.multirun;
+    const auto [folder, code] = run_sweep(experiment, registry, parent, options, origin);
     fmt::print("{}\n", folder);
     return code;
   }

@@ -2,6 +2,8 @@
 #include "host/engine/sweep.hpp"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -10,6 +12,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
 
 #include "colearn/error.hpp"
 #include "host/config/limits.hpp"
@@ -19,8 +22,11 @@
 #include "host/run/files/metrics_table.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_log.hpp"
+#include "host/run/files/run_state.hpp"
 
 namespace colearn::host::run {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -270,27 +276,43 @@ SweepOutcome sweep_outcome(const std::vector<SweepPoint>& points, const std::vec
 
 }  // namespace
 
-std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
-                                      const std::string& parent, const RunOptions& options) {
-  const std::vector<SweepPoint> points = sweep_points(experiment);
+namespace {
 
-  const RunFolder folder(create_unique_folder(
-      parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
-  folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
-  RunLog log;
-  log.open(folder.file("sweep.log"), false);
+/// What the points of one sweep share while they run and are summarised.
+struct SweepRun {
+  const config::Experiment& experiment;  // the sweep's own (grid, labels, name)
+  const PluginRegistry& registry;
+  const SweepManifest& manifest;
+  RunFolder folder;
+  RunLog& log;
+};
+
+/// The line a finished point gets on the console and in sweep.log.
+std::string point_line(std::size_t finished, std::size_t total, const std::string& name, const RunResult& r) {
+  std::string metrics;
+  for (const auto& [metric, value] : r.final_metrics)
+    if (metric.rfind("test_", 0) == 0) metrics += fmt::format(" {}={:.4g}", metric, value);
+  const std::size_t warnings = r.warnings.size();
+  return fmt::format("[{}/{}] {} {}{} ({:.1f} s){}{}", finished, total, to_string(r.status), name, metrics, r.seconds,
+                     warnings ? fmt::format(" ({} warning{}: {})", warnings, warnings > 1 ? "s" : "", r.warnings.front())
+                              : std::string(),
+                     r.message.empty() ? "" : ": " + r.message);
+}
+
+/// Runs the points `todo` (indices into the manifest), `jobs` at a time, each from its
+/// config in the manifest, into results[i].
+void run_points(const SweepRun& s, const std::vector<std::size_t>& todo, std::vector<RunResult>& results,
+                const RunOptions& options) {
   const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
-  log.info("sweep '{}': {} point(s), {} at a time", experiment.name, points.size(), std::min(jobs, points.size()));
-
-  std::vector<RunResult> results(points.size());
   std::atomic<std::size_t> next{0};
   std::mutex console;
   std::size_t finished = 0;
   const std::atomic<bool>& interrupted = interrupt_flag();
   auto worker = [&] {
     for (;;) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= points.size()) return;
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      const std::size_t i = todo[k];
       if (interrupted.load()) {
         results[i].status = RunStatus::Interrupted;
         results[i].message = "not started: the sweep was interrupted";
@@ -298,41 +320,36 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
       }
       try {
         // Made when it runs (validate_experiment checked it): only `jobs` configurations in memory.
-        results[i] = run_one(point_experiment(experiment, points[i]), registry, folder.path(), points[i].name, false,
-                             interrupted);
+        results[i] = run_one(manifest_point_experiment(s.manifest, i), s.registry, s.folder.path(),
+                             s.manifest.points[i].name, false, interrupted);
       } catch (const std::exception& error) {  // e.g. the folder could not be created
         results[i].status = RunStatus::Failed;
         results[i].message = error.what();
       }
       std::lock_guard<std::mutex> lock(console);
-      ++finished;
-      std::string metrics;
-      for (const auto& [name, value] : results[i].final_metrics)
-        if (name.rfind("test_", 0) == 0) metrics += fmt::format(" {}={:.4g}", name, value);
-      const std::size_t warnings = results[i].warnings.size();
-      const std::string line =
-          fmt::format("[{}/{}] {} {}{} ({:.1f} s){}{}", finished, points.size(), to_string(results[i].status),
-                      points[i].name, metrics, results[i].seconds,
-                      warnings ? fmt::format(" ({} warning{}: {})", warnings, warnings > 1 ? "s" : "",
-                                             results[i].warnings.front())
-                               : std::string(),
-                      results[i].message.empty() ? "" : ": " + results[i].message);
-      log.info(line);
+      const std::string line = point_line(++finished, todo.size(), s.manifest.points[i].name, results[i]);
+      s.log.info(line);
       if (!options.quiet) fmt::print(stderr, "colearn: {}\n", line);
     }
   };
   std::vector<std::thread> pool;
-  for (std::size_t t = 0; t < std::min(jobs, points.size()); ++t) pool.emplace_back(worker);
+  for (std::size_t t = 0; t < std::min(jobs, todo.size()); ++t) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+}
 
+/// sweep.csv and sweep.md over every point, the outcome on the console and in sweep.log;
+/// returns the exit code.
+int finish_sweep(const SweepRun& s, const std::vector<SweepPoint>& points, const std::vector<RunResult>& results,
+                 const RunOptions& options) {
   std::vector<CellStats> cells;
   for (std::size_t i = 0; i < points.size(); ++i) {
     const SweepPoint& p = points[i];
     if (p.cell >= cells.size()) {
       cells.resize(p.cell + 1);
       cells[p.cell].label = p.cell_label;
-      for (std::size_t k = 0; k < experiment.sweep.grid.size(); ++k) {
-        const std::string label = axis_label(experiment.sweep, k, axis_position(experiment.sweep, k, p.values[k].second));
+      for (std::size_t k = 0; k < s.experiment.sweep.grid.size(); ++k) {
+        const std::string label =
+            axis_label(s.experiment.sweep, k, axis_position(s.experiment.sweep, k, p.values[k].second));
         cells[p.cell].values.push_back(label.empty() ? value_text(p.values[k].second) : label);
       }
     }
@@ -346,18 +363,194 @@ std::pair<std::string, int> run_sweep(const config::Experiment& experiment, cons
   for (const RunResult& r : results)
     for (const std::string& h : r.headline)
       if (std::find(headline.begin(), headline.end(), h) == headline.end()) headline.push_back(h);
-  write_tables(folder, experiment, cells, headline);
+  write_tables(s.folder, s.experiment, cells, headline);
 
   const SweepOutcome outcome = sweep_outcome(points, results);
-  log.info("sweep finished: {}", outcome.counts);
-  if (!outcome.first_problem.empty()) log.warn(outcome.first_problem);
+  s.log.info("sweep finished: {}", outcome.counts);
+  if (!outcome.first_problem.empty()) s.log.warn(outcome.first_problem);
   // A sweep whose points did not all complete says so even with --quiet: the table alone
   // would hide that (a failed point only shows as a missing seed in sweep.md).
   if (!options.quiet || !outcome.all_completed) {
     fmt::print(stderr, "colearn: sweep finished: {}\n", outcome.counts);
     if (!outcome.first_problem.empty()) fmt::print(stderr, "colearn: {}\n", outcome.first_problem);
   }
-  return {folder.path(), outcome.exit_code};
+  return outcome.exit_code;
+}
+
+RunStatus status_from_text(const std::string& text) {
+  if (text == "completed") return RunStatus::Completed;
+  if (text == "diverged") return RunStatus::Diverged;
+  if (text == "failed") return RunStatus::Failed;
+  return RunStatus::Interrupted;  // interrupted, killed, running elsewhere
+}
+
+/// What a finished point's folder says, as if it had just run.
+RunResult result_from_folder(const PointState& state) {
+  RunResult r;
+  r.status = status_from_text(state.status);
+  r.message = state.message;
+  r.folder = state.folder;
+  std::ifstream in(fs::path(state.folder) / "summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception&) {
+    return r;
+  }
+  if (j.contains("final") && j["final"].is_object())
+    for (const auto& [name, value] : j["final"].items())
+      if (value.is_number()) r.final_metrics[name] = value.get<double>();
+  if (j.contains("headline") && j["headline"].is_array())
+    for (const auto& h : j["headline"])
+      if (h.is_string()) r.headline.push_back(h.get<std::string>());
+  if (j.contains("warnings") && j["warnings"].is_array())
+    for (const auto& w : j["warnings"])
+      if (w.is_string()) r.warnings.push_back(w.get<std::string>());
+  return r;
+}
+
+/// Moves a point's earlier folder (killed, failed, interrupted) into <sweep>/attempts/, so
+/// that the point runs again under its own name and nothing is overwritten.
+void set_aside(const SweepManifest& manifest, const PointState& state) {
+  if (state.folder.empty()) return;
+  const fs::path attempts = fs::path(manifest.folder) / "attempts";
+  fs::create_directories(attempts);
+  const std::string name = fs::path(state.folder).filename().string();
+  for (int n = 1;; ++n) {
+    const fs::path target = attempts / fmt::format("{}-{}", name, n);
+    std::error_code ec;
+    if (fs::exists(target, ec)) continue;
+    fs::rename(state.folder, target, ec);
+    if (ec) throw Error(fmt::format("cannot move {} aside to {}: {}", state.folder, target.string(), ec.message()));
+    return;
+  }
+}
+
+/// A point is done when it completed or diverged (a result, not a failure).
+bool is_done(const std::string& status) { return status == "completed" || status == "diverged"; }
+
+/// The sweep's experiment composed again as it was started, checked against the manifest.
+config::Experiment recomposed(const SweepManifest& manifest, PluginRegistry& registry) {
+  config::ComposeOptions options;
+  options.multirun = manifest.origin.multirun;
+  const config::Node root = config::compose(manifest.origin.file, manifest.origin.overrides, options);
+  config::Experiment experiment = config::parse_experiment(root, manifest.origin.file);
+  scan_plugins(experiment, registry);
+  validate_experiment(experiment, registry);
+  const std::string now = text_hash(manifest_config_text(experiment, registry));
+  if (now != manifest.config_hash)
+    throw Error(fmt::format("{}: the experiment changed since this sweep started: {} with its overrides now "
+                            "composes to another configuration (config hash {} at the start, {} now); a resumed "
+                            "sweep would mix two experiments, start a new sweep instead",
+                            manifest.folder, manifest.origin.file, manifest.config_hash, now));
+  return experiment;
+}
+
+}  // namespace
+
+std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
+                                      const std::string& parent, const RunOptions& options,
+                                      const SweepOrigin& origin) {
+  const std::vector<SweepPoint> points = sweep_points(experiment);
+  const RunFolder folder(create_unique_folder(
+      parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
+  folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
+  const SweepManifest manifest = make_manifest(experiment, registry, points, folder.path(), origin);
+  write_manifest(manifest);  // before any point runs
+  RunLog log;
+  log.open(folder.file("sweep.log"), false);
+  const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
+  log.info("sweep '{}': {} point(s), {} at a time", experiment.name, points.size(), std::min(jobs, points.size()));
+
+  const SweepRun s{experiment, registry, manifest, folder, log};
+  std::vector<RunResult> results(points.size());
+  std::vector<std::size_t> all(points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  run_points(s, all, results, options);
+  return {folder.path(), finish_sweep(s, points, results, options)};
+}
+
+int resume_sweep(const std::string& sweep_folder, const RunOptions& options) {
+  const SweepManifest manifest = read_manifest(sweep_folder);
+  PluginRegistry registry;
+  const config::Experiment experiment = recomposed(manifest, registry);
+  const std::vector<SweepPoint> points = sweep_points(experiment);
+  if (points.size() != manifest.points.size())
+    throw Error(fmt::format("{}: the manifest has {} points, the experiment {}", manifest.folder,
+                            manifest.points.size(), points.size()));
+  RunLog log;
+  log.open((fs::path(manifest.folder) / "sweep.log").string(), false);
+  std::vector<RunResult> results(points.size());
+  std::vector<std::size_t> todo;
+  for (const ManifestPoint& p : manifest.points) {
+    const PointState state = point_state(manifest, p);
+    if (is_done(state.status)) {
+      results[p.index] = result_from_folder(state);
+    } else if (state.status == "running") {
+      results[p.index].status = RunStatus::Interrupted;
+      results[p.index].message = "still running in another process; not resumed";
+      log.warn("{}: {}", p.name, results[p.index].message);
+    } else {
+      set_aside(manifest, state);
+      todo.push_back(p.index);
+    }
+  }
+  log.info("sweep resumed: {} of {} point(s) to run", todo.size(), points.size());
+  if (!options.quiet)
+    fmt::print(stderr, "colearn: resuming {}: {} of {} point(s) to run\n", manifest.folder, todo.size(),
+               points.size());
+  install_interrupt_handlers();
+  const SweepRun s{experiment, registry, manifest, RunFolder(manifest.folder), log};
+  run_points(s, todo, results, options);
+  const int code = finish_sweep(s, points, results, options);
+  fmt::print("{}\n", manifest.folder);
+  return code;
+}
+
+int run_manifest_point(const std::string& sweep_folder, std::size_t index, const RunOptions& options) {
+  const SweepManifest manifest = read_manifest(sweep_folder);
+  const config::Experiment experiment = manifest_point_experiment(manifest, index);
+  const ManifestPoint& point = manifest.points[index];
+  const PointState state = point_state(manifest, point);
+  if (is_done(state.status)) {
+    fmt::print(stderr, "colearn: point {} ({}) is already {}\n", index, point.name, state.status);
+    fmt::print("{}\n", state.folder);
+    return 0;
+  }
+  if (state.status == "running")
+    throw Error(fmt::format("{}: point {} ({}) is running in another process", manifest.folder, index, point.name));
+  set_aside(manifest, state);
+  PluginRegistry registry;
+  scan_plugins(experiment, registry);
+  validate_experiment(experiment, registry);
+  install_interrupt_handlers();
+  const RunResult result = run_one(experiment, registry, manifest.folder, point.name, !options.quiet, interrupt_flag());
+  if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: {}: {}\n", to_string(result.status), result.message);
+  fmt::print("{}\n", result.folder);
+  return exit_code(result);
+}
+
+std::string sweep_status(const std::string& sweep_folder) {
+  const SweepManifest manifest = read_manifest(sweep_folder);
+  std::map<std::string, std::size_t> counts;
+  std::string table = "| # | point | status | note |\n|---|---|---|---|\n";
+  for (const ManifestPoint& p : manifest.points) {
+    const PointState state = point_state(manifest, p);
+    ++counts[state.status];
+    std::string note = state.message;
+    std::replace(note.begin(), note.end(), '\n', ' ');
+    std::replace(note.begin(), note.end(), '|', '/');
+    table += fmt::format("| {} | {} | {} | {} |\n", p.index, p.name, state.status, note);
+  }
+  const std::vector<std::string> order{"completed", "running", "killed", "failed", "interrupted", "diverged", "pending"};
+  std::vector<std::string> parts;
+  for (const std::string& status : order)
+    if (counts.count(status)) parts.push_back(fmt::format("{} {}", counts[status], status));
+  for (const auto& entry : counts)
+    if (std::find(order.begin(), order.end(), entry.first) == order.end())
+      parts.push_back(fmt::format("{} {}", entry.second, entry.first));
+  return fmt::format("sweep {} ({}): {} point(s): {}\n\n{}", manifest.name, manifest.folder, manifest.points.size(),
+                     fmt::join(parts, ", "), table);
 }
 
 }  // namespace colearn::host::run

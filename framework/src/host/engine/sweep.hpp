@@ -9,6 +9,7 @@
 #include "host/config/experiment.hpp"
 #include "host/plugin/registry.hpp"
 #include "host/engine/runner.hpp"
+#include "host/engine/sweep_manifest.hpp"
 
 namespace colearn::host::run {
 
@@ -32,9 +33,27 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment);
 config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point);
 
 /// Runs every point into `<parent>/<stamp>-<name>-sweep/`, `jobs` at a time, printing one
-/// line per finished point on stderr (unless quiet); writes sweep.csv and sweep.md there.
-/// Returns the sweep folder and the exit code (0, 1 if any point failed, 130 interrupted).
+/// line per finished point on stderr (unless quiet); writes manifest.json there before the
+/// first point (sweep_manifest.hpp), then sweep.csv and sweep.md. Returns the sweep folder
+/// and the exit code (0, 1 if any point failed, 130 interrupted).
 std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
-                                      const std::string& parent, const RunOptions& options);
+                                      const std::string& parent, const RunOptions& options,
+                                      const SweepOrigin& origin);
+
+/// `colearn sweep resume DIR`: composes the sweep again from its manifest's origin and
+/// refuses (colearn::Error) if its config hash changed; then runs every point that is not
+/// completed or diverged (a killed, failed or interrupted point's folder is moved into
+/// DIR/attempts/ first; a point still running elsewhere is left alone) and rewrites
+/// sweep.csv and sweep.md over all points. Prints DIR last; returns the exit code.
+int resume_sweep(const std::string& sweep_folder, const RunOptions& options);
+
+/// `colearn run --manifest DIR --index I`: runs point I from its config in the manifest into
+/// its folder in DIR (an earlier killed or failed attempt moved into DIR/attempts/; a
+/// completed point is not run again). Prints the point's folder last; returns the exit code.
+int run_manifest_point(const std::string& sweep_folder, std::size_t index, const RunOptions& options);
+
+/// `colearn sweep status DIR`: every point with its status (completed, running, killed,
+/// failed, interrupted, diverged, pending) and the counts, as Markdown.
+std::string sweep_status(const std::string& sweep_folder);
 
 }  // namespace colearn::host::run

@@ -17,6 +17,7 @@
 #include "host/config/node.hpp"
 #include "host/config/resolve.hpp"
 #include "host/plugin/registry.hpp"
+#include "host/run/files/run_state.hpp"
 
 namespace colearn::host::run {
 
@@ -101,8 +102,8 @@ ReportRun read_run(const fs::path& folder) {
   }
   const nlohmann::json j = read_json(folder / "summary.json");
   run.experiment = j.value("/experiment/name"_json_pointer, std::string());
-  run.status = j.value("status", std::string("unknown"));
-  run.message = j.value("message", std::string());
+  run.status = shown_status(j, &run.message);  // "killed" for a running run whose process is gone
+  if (run.message.empty()) run.message = j.value("message", std::string());
   run.finals = number_map(j, "final");
   run.best = number_map(j, "best");
   if (j.contains("headline") && j["headline"].is_array())
@@ -119,7 +120,7 @@ std::vector<ReportRun> collect_report_runs(const std::vector<std::string>& paths
     const fs::path p(path);
     std::error_code ec;
     if (!fs::is_directory(p, ec)) throw Error(fmt::format("{}: not a folder", path));
-    if (is_run_folder(p) && !fs::exists(p / "sweep.log", ec)) {
+    if (is_run_folder(p) && !fs::exists(p / "sweep.log", ec) && !fs::exists(p / "manifest.json", ec)) {
       runs.push_back(read_run(p));
       continue;
     }
