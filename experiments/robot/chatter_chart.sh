@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Chart of the chattering sweep: online chatter_d2 and tracking RMS error (mean and std over
-# seeds) per activation x plant condition x learning signal, log scale, from a sweep
+# seeds) per activation x plant condition x learning signal (x gain rule), log scale, from a sweep
 # folder of experiments/robot/chattering.yaml. Writes <sweep>/chattering.png and
 # <sweep>/chattering.dat (the plotted numbers).
 #   experiments/robot/chatter_chart.sh runs/<stamp>-robot_chattering-sweep
@@ -21,13 +21,14 @@ sed -E ':a;s/("[^",]*),([^"]*")/\1;\2/;ta' "$csv" | awk -F, '
     else if (p ~ /latency_steps: *2/) cond = "latency2"
     else if (p ~ /noise/) cond = "noise"
     sig = $col["control.track.learning_signal"] == "commanded" ? "cmd" : "meas"
+    if ("learner.params.online.delay_aware" in col && $col["learner.params.online.delay_aware"] == "true") sig = sig "/aware"
     printf "%s/%s/%s %s %s %s %s %s %s\n", $col["learner.params.hidden_activation"], cond, sig,
       $col["online_chatter_d2_mean"], $col["online_chatter_d2_std"],
       $col["frozen_chatter_d2_mean"], $col["online_rms_error_mean"], $col["online_rms_error_std"],
       $col["frozen_rms_error_mean"]
   }' > "$dat"
 gnuplot <<GNUPLOT
-set terminal pngcairo size 1400,900 font ",10" noenhanced
+set terminal pngcairo size 2400,1000 font ",10" noenhanced
 set output "$sweep/chattering.png"
 set multiplot layout 2,1 title "UR5e C1 tracking: online vs frozen, mean ± std over seeds"
 set style data histograms

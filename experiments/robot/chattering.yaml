@@ -1,8 +1,9 @@
 # The chattering study (SPEC.md 6, paper Fig. "Reference input and tracking error"): does
 # a Leaky ReLU net make the reference input q_dot_cmd chatter where sigmoid does not, and
-# under which plant conditions? One sweep: hidden activation x plant condition x learning
-# signal x 5 seeds (120 runs), each: collect 40 s around C1, 25 pretraining + 15
-# fine-tuning epochs, 30 s of frozen then online tracking. Measures: docs/robot.md.
+# under which plant conditions, and does a gain rule that knows the loop's delay stop it?
+# One sweep: hidden activation x plant condition x learning signal x gain rule (the
+# paper's, delay-aware) x 5 seeds (240 runs), each: collect 40 s around C1, 25 pretraining
+# + 15 fine-tuning epochs, 30 s of frozen then online tracking. Measures: docs/robot.md.
 #   build/bin/colearn run experiments/robot/chattering.yaml -j 2 --quiet
 #   experiments/robot/chatter_chart.sh <the printed sweep folder>
 defaults:
@@ -31,4 +32,6 @@ sweep:
       # encoder noise and a noisy task-space velocity (8 % of the circle's 0.063 m/s)
       - {hold: [0.0, -1.2, 1.5, -1.8708, -1.5708, 0.0], noise_q: 0.0001, noise_x_dot: 0.005}
     control.track.learning_signal: [commanded, measured]
+    # the paper's gain rule, or one that knows the loop's delay (docs/delay-aware-gain.md)
+    learner.params.online.delay_aware: [false, true]
   seeds: [1, 2, 3, 4, 5]

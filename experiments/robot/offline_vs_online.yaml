@@ -24,7 +24,7 @@ learner:
     precision: double
     pretrain: {l0: 0.05}
     finetune: {l0: 0.05}
-    online: {l0: 0.05}
+    online: {l0: 0.05, delay_steps: auto, delay_aware: false}  # the paper's gain rule online (docs/delay-aware-gain.md)
 schedule:
   shuffle: true
   phases:

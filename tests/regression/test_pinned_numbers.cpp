@@ -208,6 +208,7 @@ sweep:
     plant.params:
       - {hold: [0.0, -1.2, 1.5, -1.8708, -1.5708, 0.0], latency_steps: 1}
     control.track.learning_signal: [commanded]
+    learner.params.online.delay_aware: [false]
   seeds: [2]
 )";
   const fs::path sweep = w.run("robot/pinned_point.yaml", {});
