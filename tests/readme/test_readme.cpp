@@ -111,7 +111,7 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   CHECK(robot_summary["final"].contains("online_rms_error"));
   CHECK(fs::exists(folder / "robot_log.csv"));
 
-  // The full grid (3 activations x 4 plant conditions x 2 learning signals), one seed.
+  // The full grid (3 activations x 4 plant conditions x 2 learning signals x 2 gain rules), one seed.
   const CliRun chattering =
       in_folder(tmp, cwd, from(prefix, kChattering) + kSmallControl + " 'sweep.seeds=[1]' --quiet");
   INFO(chattering.err);
@@ -125,12 +125,12 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
     INFO(entry.path());
     CHECK(summary_of(entry.path())["status"] == "completed");
   }
-  CHECK(points == 24);
+  CHECK(points == 48);
 
   const CliRun report = in_folder(tmp, cwd, "report runs/" + folder.filename().string());
   INFO(report.err);
   REQUIRE(report.exit_code == 0);
-  CHECK(std::count(report.out.begin(), report.out.end(), '\n') >= 24);
+  CHECK(std::count(report.out.begin(), report.out.end(), '\n') >= 48);
 }
 
 }  // namespace
