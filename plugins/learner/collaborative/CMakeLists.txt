@@ -21,4 +21,6 @@ if(COLEARN_BUILD_TESTS)
                    LIBRARIES colearn_learner_collaborative_core)
   add_dependencies(test_learner_collaborative colearn_learner_collaborative colearn_activation_sigmoid
                    colearn_activation_identity)
+  # The test's reference implementations of the kernels compare bit for bit: same contraction.
+  target_compile_options(test_learner_collaborative PRIVATE -ffp-contract=fast)
 endif()

@@ -43,12 +43,35 @@ void square_symmetric(const double* a, double* out, Eigen::Index k) {
   }
 }
 
+using M16 = Eigen::Matrix<double, 16, 16>;
+
+/// a <- (a * a) / c for a symmetric 16 x 16 `a` that is zero outside its first k columns
+/// and rows. Only those k columns are formed (the rest stay 0), each entry as one FMA
+/// chain over l = 0..k-1 in order: the sum Eigen's 16 x 16 product forms (the zero terms
+/// l >= k add exactly 0), so the result is the same bit for bit (tested) at a sixth of
+/// the work and without the general product's packing. std::fma, not a * b + c: the
+/// compiler contracts the latter only where it chooses to.
+void square_and_scale(M16& a, int k, double c) {
+  double product[16 * 16];
+  for (int j = 0; j < k; ++j) {
+    double* col = product + 16 * j;
+    for (int i = 0; i < 16; ++i) col[i] = 0.0;
+    for (int l = 0; l < k; ++l) {
+      const double b = a(l, j);
+      const double* a_col = a.data() + 16 * l;
+      for (int i = 0; i < 16; ++i) col[i] = std::fma(a_col[i], b, col[i]);  // as Eigen's pmadd
+    }
+  }
+  for (int j = 0; j < k; ++j)
+    for (int i = 0; i < 16; ++i) a(i, j) = product[16 * j + i] / c;
+}
+
 /// The same iteration on a zero-padded 16 x 16 copy (padding adds zero eigenvalues only):
 /// fixed sizes let the compiler unroll and vectorise the squarings completely.
 double bound_fixed16(const Eigen::Ref<const Eigen::MatrixXd>& gram, double trace, int squarings) {
-  using M16 = Eigen::Matrix<double, 16, 16>;
-  M16 a = M16::Zero(), b;
+  M16 a = M16::Zero();
   a.topLeftCorner(gram.rows(), gram.cols()) = gram / trace;
+  const int k = static_cast<int>(gram.rows());
   double log_bound = std::log(trace);
   double exponent = 1.0;
   for (int i = 1; i <= squarings; ++i) {
@@ -57,8 +80,7 @@ double bound_fixed16(const Eigen::Ref<const Eigen::MatrixXd>& gram, double trace
     exponent *= 0.5;
     log_bound += exponent * std::log(c);
     if (i == squarings) break;
-    b.noalias() = a * a;
-    a = b / c;
+    square_and_scale(a, k, c);
   }
   return std::exp(log_bound);
 }

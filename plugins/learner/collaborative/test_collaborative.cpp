@@ -433,6 +433,49 @@ TEST_CASE("collaborative: the spectral bound is never below the true norm", "[le
   CHECK(spectral_norm_sq_upper_bound(zero, 4, a, b) == 0.0);
 }
 
+/// The spectral bound as first written: trace-normalised squarings of a zero-padded
+/// 16 x 16 copy with Eigen's general product.
+double bound_with_eigen_product(const MatrixXd& gram, int squarings) {
+  using M16 = Eigen::Matrix<double, 16, 16>;
+  const double trace = gram.trace();
+  if (trace <= 0.0 || squarings == 0) return std::max(trace, 0.0);
+  M16 a = M16::Zero(), b;
+  a.topLeftCorner(gram.rows(), gram.cols()) = gram / trace;
+  double log_bound = std::log(trace), exponent = 1.0;
+  for (int i = 1; i <= squarings; ++i) {
+    const double c = a.squaredNorm();
+    if (!(c > 0.0)) break;
+    exponent *= 0.5;
+    log_bound += exponent * std::log(c);
+    if (i == squarings) break;
+    b.noalias() = a * a;
+    a = b / c;
+  }
+  return std::exp(log_bound);
+}
+
+TEST_CASE("collaborative: the spectral bound gives the numbers of Eigen's 16 x 16 squarings bit for bit",
+          "[learner][collaborative][gain]") {
+  std::mt19937_64 rng(321);
+  int compared = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const Index k = 1 + trial % 16, cols = 1 + static_cast<Index>(rng() % 60);
+    MatrixXd M = random_matrix(k, cols, rng);
+    if (trial % 9 == 0) M *= 1e-4;
+    // Symmetric bit for bit, as the learner forms it (one dot product per pair).
+    MatrixXd G(k, k);
+    for (Index i = 0; i < k; ++i)
+      for (Index j = 0; j <= i; ++j) G(i, j) = G(j, i) = M.row(i).dot(M.row(j));
+    MatrixXd a(k, k), b(k, k);
+    for (int t = 0; t <= 6; ++t) {
+      INFO("trial " << trial << ", k " << k << ", squarings " << t);
+      REQUIRE(spectral_norm_sq_upper_bound(G, t, a, b) == bound_with_eigen_product(G, t));
+      ++compared;
+    }
+  }
+  CHECK(compared == 600 * 7);
+}
+
 TEST_CASE("collaborative: gain never exceeds the bound; equals l0 when the bound is loose",
           "[learner][collaborative][gain]") {
   const std::string norm = GENERATE(as<std::string>{}, "spectral", "frobenius");
