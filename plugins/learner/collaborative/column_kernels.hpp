@@ -3,84 +3,95 @@
 // contiguous, aligned vector that input x_j[c] scales.
 #pragma once
 
+#include <algorithm>
+#include <cstring>
+
 #include <Eigen/Core>
 
 namespace colearn::collaborative {
 
 using Eigen::Index;
 
-// A pass visits a list of columns of W_j (length ld each, padded rows included), four at a
-// time so that z and delta are loaded once per four columns. Per element the operations
-// are, in column order, w <- w + delta a_c (law 14, deferred) and z <- z + w b_c (the
-// forward). The fused pass, the update-only pass and the forward-only pass all apply
-// exactly this sequence, so any split between them gives the same numbers bit for bit;
-// a skipped column has a_c = b_c = 0, where both operations are exact no-ops.
+// A pass visits a list of columns of W_j (length ld each, padded rows included). Per
+// element the operations are, in column order, w <- w + delta a_c (law 14, deferred) and
+// z <- z + w b_c (the forward). The fused pass, the update-only pass and the forward-only
+// pass all apply exactly this sequence, so any split between them gives the same numbers
+// bit for bit; a skipped column has a_c = b_c = 0, where both operations are exact no-ops.
+//
+// The rows go in blocks of up to kMaxBlockVectors cache lines whose z and delta stay in
+// registers while the block sweeps every listed column: per W element one load, one store
+// and two FMAs, nothing else (z and delta are not reloaded per column). The order of the
+// operations on each element is the same as column by column, so the numbers are too.
 
-template <class T, bool kUpdate, bool kForward>
-inline void columns_pass4(T* __restrict w0, T* __restrict w1, T* __restrict w2, T* __restrict w3,
-                          const T* __restrict delta, const T* a, T* __restrict z, const T* b, Index ld) {
-  w0 = static_cast<T*>(__builtin_assume_aligned(w0, 64));
-  w1 = static_cast<T*>(__builtin_assume_aligned(w1, 64));
-  w2 = static_cast<T*>(__builtin_assume_aligned(w2, 64));
-  w3 = static_cast<T*>(__builtin_assume_aligned(w3, 64));
-  const T a0 = a[0], a1 = a[1], a2 = a[2], a3 = a[3];
-  const T b0 = b[0], b1 = b[1], b2 = b[2], b3 = b[3];
-#pragma GCC ivdep
-  for (Index i = 0; i < ld; ++i) {
-    T v0 = w0[i], v1 = w1[i], v2 = w2[i], v3 = w3[i];
-    if constexpr (kUpdate) {
-      const T d = delta[i];
-      v0 = v0 + d * a0;
-      v1 = v1 + d * a1;
-      v2 = v2 + d * a2;
-      v3 = v3 + d * a3;
-      w0[i] = v0;
-      w1[i] = v1;
-      w2[i] = v2;
-      w3[i] = v3;
-    }
-    if constexpr (kForward) {
-      T acc = z[i];
-      acc = acc + v0 * b0;
-      acc = acc + v1 * b1;
-      acc = acc + v2 * b2;
-      acc = acc + v3 * b3;
-      z[i] = acc;
+/// One cache line of T as a GCC/Clang vector (a zmm register with AVX-512; the compiler
+/// splits it into narrower registers elsewhere).
+template <class T>
+struct CacheLine {
+  static constexpr int kLanes = static_cast<int>(64 / sizeof(T));
+  typedef T Vector __attribute__((vector_size(64)));
+};
+
+#if defined(__AVX512F__)
+constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
+#else
+constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers
+#endif
+
+template <class T, int kVectors, bool kUpdate, bool kForward>
+inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z,
+                           const T* b) {
+  using V = typename CacheLine<T>::Vector;
+  constexpr int kLanes = CacheLine<T>::kLanes;
+  V z_block[kVectors], delta_block[kVectors];
+  for (int r = 0; r < kVectors; ++r) {
+    if constexpr (kForward) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
+    if constexpr (kUpdate) std::memcpy(&delta_block[r], delta + r * kLanes, sizeof(V));
+  }
+  for (Index k = 0; k < n; ++k) {
+    const Index c = cols[k];
+    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, 64));
+    const T a_c = kUpdate ? a[c] : T(0);
+    const T b_c = kForward ? b[c] : T(0);
+#pragma GCC unroll 8
+    for (int r = 0; r < kVectors; ++r) {
+      V v;
+      std::memcpy(&v, w + r * kLanes, sizeof(V));
+      if constexpr (kUpdate) {
+        v = v + delta_block[r] * a_c;
+        std::memcpy(w + r * kLanes, &v, sizeof(V));
+      }
+      if constexpr (kForward) z_block[r] = z_block[r] + v * b_c;
     }
   }
+  if constexpr (kForward)
+    for (int r = 0; r < kVectors; ++r) std::memcpy(z + r * kLanes, &z_block[r], sizeof(V));
 }
 
-template <class T, bool kUpdate, bool kForward>
-inline void columns_pass1(T* __restrict w, const T* __restrict delta, T a, T* __restrict z, T b, Index ld) {
-  w = static_cast<T*>(__builtin_assume_aligned(w, 64));
-#pragma GCC ivdep
-  for (Index i = 0; i < ld; ++i) {
-    T v = w[i];
-    if constexpr (kUpdate) {
-      v = v + delta[i] * a;
-      w[i] = v;
-    }
-    if constexpr (kForward) z[i] = z[i] + v * b;
-  }
-}
-
-/// Applies the pass to columns cols[0..n) of W (ld rows each). a / b are the per-column
-/// pending inputs (update) and inputs (forward), indexed by column.
+/// Applies the pass to columns cols[0..n) of W (ld rows each, ld a multiple of a cache
+/// line). a / b are the per-column pending inputs (update) and inputs (forward), indexed
+/// by column; z is added to (the caller zeroes it for a fresh product).
 template <class T, bool kUpdate, bool kForward>
 void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z, const T* b) {
-  Index k = 0;
-  T a4[4] = {}, b4[4] = {};
-  for (; k + 4 <= n; k += 4) {
-    for (int q = 0; q < 4; ++q) {
-      if constexpr (kUpdate) a4[q] = a[cols[k + q]];
-      if constexpr (kForward) b4[q] = b[cols[k + q]];
+  constexpr Index kLanes = CacheLine<T>::kLanes;
+  for (Index r0 = 0; r0 < ld;) {
+    // The largest block that fits: one sweep over the columns for W_j of up to
+    // kMaxBlockVectors cache lines of rows (W_1 of 150 float units: 8 + 2).
+    const Index vectors = std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors);
+    T* w = W + r0;
+    const T* d = kUpdate ? delta + r0 : nullptr;
+    T* zr = kForward ? z + r0 : nullptr;
+    switch (vectors) {
+      case 8: row_block_pass<T, 8, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 7: row_block_pass<T, 7, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 6: row_block_pass<T, 6, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 5: row_block_pass<T, 5, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 4: row_block_pass<T, 4, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 3: row_block_pass<T, 3, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      case 2: row_block_pass<T, 2, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
+      default: row_block_pass<T, 1, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
     }
-    columns_pass4<T, kUpdate, kForward>(W + cols[k] * ld, W + cols[k + 1] * ld, W + cols[k + 2] * ld,
-                                        W + cols[k + 3] * ld, delta, a4, z, b4, ld);
+    r0 += vectors * kLanes;
   }
-  for (; k < n; ++k)
-    columns_pass1<T, kUpdate, kForward>(W + cols[k] * ld, delta, kUpdate ? a[cols[k]] : T(0), z,
-                                        kForward ? b[cols[k]] : T(0), ld);
 }
 
 }  // namespace colearn::collaborative
