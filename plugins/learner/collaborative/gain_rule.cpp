@@ -45,25 +45,55 @@ void square_symmetric(const double* a, double* out, Eigen::Index k) {
 
 using M16 = Eigen::Matrix<double, 16, 16>;
 
-/// a <- (a * a) / c for a symmetric 16 x 16 `a` that is zero outside its first k columns
-/// and rows. Only those k columns are formed (the rest stay 0), each entry as one FMA
-/// chain over l = 0..k-1 in order: the sum Eigen's 16 x 16 product forms (the zero terms
-/// l >= k add exactly 0), so the result is the same bit for bit (tested) at a sixth of
-/// the work and without the general product's packing. std::fma, not a * b + c: the
-/// compiler contracts the latter only where it chooses to.
-void square_and_scale(M16& a, int k, double c) {
-  double product[16 * 16];
-  for (int j = 0; j < k; ++j) {
-    double* col = product + 16 * j;
-    for (int i = 0; i < 16; ++i) col[i] = 0.0;
-    for (int l = 0; l < k; ++l) {
-      const double b = a(l, j);
-      const double* a_col = a.data() + 16 * l;
-      for (int i = 0; i < 16; ++i) col[i] = std::fma(a_col[i], b, col[i]);  // as Eigen's pmadd
+/// a <- (a * a) / c for a symmetric 16 x 16 `a` that is zero outside its first K columns
+/// and rows. Only those K columns are formed (the rest stay 0), each entry as one FMA
+/// chain over l = 0..K-1 in order, with Eigen's own packet multiply-add: the sum Eigen's
+/// 16 x 16 product forms (the zero terms l >= K add exactly 0), so the result is the same
+/// bit for bit (tested), at a sixth of the work for K = 10, with every column's chain in
+/// registers and no packing.
+template <int K>
+void square_and_scale(M16& a, double c) {
+  using Packet = Eigen::internal::packet_traits<double>::type;
+  constexpr int kLanes = Eigen::internal::packet_traits<double>::size;
+  constexpr int kPackets = (16 + kLanes - 1) / kLanes;  // a column of 16 rows
+  constexpr int kUsed = (K + kLanes - 1) / kLanes;      // the packets holding rows 0..K-1
+  Packet cols[K][kUsed];
+  for (int j = 0; j < K; ++j)
+    for (int r = 0; r < kUsed; ++r) cols[j][r] = Eigen::internal::pset1<Packet>(0.0);
+  for (int l = 0; l < K; ++l) {
+    Packet a_col[kUsed];
+    for (int r = 0; r < kUsed; ++r) a_col[r] = Eigen::internal::pload<Packet>(a.data() + 16 * l + kLanes * r);
+    for (int j = 0; j < K; ++j) {
+      const Packet b = Eigen::internal::pset1<Packet>(a(l, j));
+      for (int r = 0; r < kUsed; ++r) cols[j][r] = Eigen::internal::pmadd(a_col[r], b, cols[j][r]);
     }
   }
-  for (int j = 0; j < k; ++j)
-    for (int i = 0; i < 16; ++i) a(i, j) = product[16 * j + i] / c;
+  const Packet divisor = Eigen::internal::pset1<Packet>(c);
+  for (int j = 0; j < K; ++j)
+    for (int r = 0; r < kPackets; ++r)
+      Eigen::internal::pstore(a.data() + 16 * j + kLanes * r,
+                              r < kUsed ? Eigen::internal::pdiv(cols[j][r], divisor) : Eigen::internal::pset1<Packet>(0.0));
+}
+
+void square_and_scale(M16& a, int k, double c) {
+  switch (k) {
+    case 1: return square_and_scale<1>(a, c);
+    case 2: return square_and_scale<2>(a, c);
+    case 3: return square_and_scale<3>(a, c);
+    case 4: return square_and_scale<4>(a, c);
+    case 5: return square_and_scale<5>(a, c);
+    case 6: return square_and_scale<6>(a, c);
+    case 7: return square_and_scale<7>(a, c);
+    case 8: return square_and_scale<8>(a, c);
+    case 9: return square_and_scale<9>(a, c);
+    case 10: return square_and_scale<10>(a, c);
+    case 11: return square_and_scale<11>(a, c);
+    case 12: return square_and_scale<12>(a, c);
+    case 13: return square_and_scale<13>(a, c);
+    case 14: return square_and_scale<14>(a, c);
+    case 15: return square_and_scale<15>(a, c);
+    default: return square_and_scale<16>(a, c);
+  }
 }
 
 /// The same iteration on a zero-padded 16 x 16 copy (padding adds zero eigenvalues only):
