@@ -15,6 +15,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <cstdlib>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -145,12 +146,49 @@ std::vector<std::size_t> make_order(std::size_t n, std::size_t total, std::mt199
   return order;
 }
 
+/// The MNIST folder the host would use: $COLEARN_DATA_DIR/mnist, else <source>/data/mnist.
+std::string default_mnist_dir() {
+  const char* data = std::getenv("COLEARN_DATA_DIR");
+  return (data && *data ? std::string(data) : std::string(COLEARN_SOURCE_DIR) + "/data") + "/mnist";
+}
+
+/// One measured configuration: "float" or "double", then any of _skip (skip_zero_inputs),
+/// _fast (kernels: fast), _deferred (update: deferred), e.g. float_fast_deferred.
+struct Variant {
+  std::string name;
+  bool use_double = false, skip = false, fast = false, deferred = false;
+};
+
+Variant parse_variant(const std::string& name) {
+  Variant v;
+  v.name = name;
+  std::size_t start = 0;
+  bool first = true;
+  while (start <= name.size()) {
+    const std::size_t end = std::min(name.find('_', start), name.size());
+    const std::string token = name.substr(start, end - start);
+    if (first && (token == "float" || token == "double")) v.use_double = token == "double";
+    else if (!first && token == "skip") v.skip = true;
+    else if (!first && token == "fast") v.fast = true;
+    else if (!first && token == "deferred") v.deferred = true;
+    else
+      throw std::runtime_error("unknown variant '" + name +
+                               "': expected float or double, then any of _skip, _fast, _deferred (e.g. float_skip_fast)");
+    first = false;
+    start = end + 1;
+  }
+  return v;
+}
+
 struct Options {
-  std::string mnist_dir = std::string(COLEARN_SOURCE_DIR) + "/data/mnist";
+  std::string mnist_dir = default_mnist_dir();
   long samples = 60000;           // timed fine-tuning samples
   long pretrain_samples = 60000;  // timed pretraining samples (0: none)
   long warmup = 300;              // untimed fine-tuning samples before the timed ones
   std::vector<std::string> variants{"float", "float_skip", "double", "double_skip"};
+  std::vector<long> hidden{150, 100, 50};
+  long train_limit = 0;   // use only the first N training images (0: all)
+  long deferred_rank = 0;  // update: deferred's P (0: the learner's default)
   std::string name = "colearn_collab";
   std::uint64_t seed = 1;
   bool bound = true;
@@ -182,24 +220,34 @@ Options parse(int argc, char** argv) {
     else if (a == "--pretrain-samples") o.pretrain_samples = std::stol(value());
     else if (a == "--warmup") o.warmup = std::stol(value());
     else if (a == "--variants") o.variants = split_list(value());
+    else if (a == "--hidden") {
+      o.hidden.clear();
+      for (const std::string& h : split_list(value())) o.hidden.push_back(std::stol(h));
+    } else if (a == "--train-limit") o.train_limit = std::stol(value());
+    else if (a == "--deferred-rank") o.deferred_rank = std::stol(value());
     else if (a == "--name") o.name = value();
     else if (a == "--seed") o.seed = std::stoull(value());
     else if (a == "--no-bound") o.bound = false;
     else if (a == "--help" || a == "-h") {
       std::cout << "collab_bench [--mnist DIR] [--samples N] [--pretrain-samples N] [--warmup N]\n"
-                   "             [--variants float,float_skip,double,double_skip] [--name NAME] [--seed S] [--no-bound]\n";
+                   "             [--variants float,float_skip,double,double_skip,float_fast,float_fast_deferred,...]\n"
+                   "             [--hidden 150,100,50] [--train-limit N] [--deferred-rank P]\n"
+                   "             [--name NAME] [--seed S] [--no-bound]\n"
+                   "A variant is float or double, then any of _skip (skip_zero_inputs), _fast (kernels: fast),\n"
+                   "_deferred (update: deferred). MNIST: --mnist DIR, else $COLEARN_DATA_DIR/mnist, else\n"
+                   "<source>/data/mnist; without it a synthetic set (every name says so).\n";
       std::exit(0);
     } else {
       throw std::runtime_error("unknown option " + a + " (see --help)");
     }
   }
-  for (const auto& v : o.variants)
-    if (v != "float" && v != "float_skip" && v != "double" && v != "double_skip")
-      throw std::runtime_error("unknown variant '" + v + "': expected float, float_skip, double or double_skip");
+  for (const auto& v : o.variants) parse_variant(v);  // refuses an unknown one before any work
+  if (o.hidden.empty()) throw std::runtime_error("--hidden needs at least one layer size");
+  for (long h : o.hidden)
+    if (h < 1) throw std::runtime_error("--hidden: layer sizes must be positive");
   return o;
 }
 
-const std::vector<long> kHidden{150, 100, 50};
 constexpr long kInputs = 784, kClasses = 10;
 
 /// Bytes of weights as the learner stores them (W_j rows padded to a cache line).
@@ -207,12 +255,12 @@ struct Traffic {
   double weight_bytes = 0;  // all weights once
   double hidden_bytes = 0;  // W_1..W_m
 };
-Traffic traffic(std::size_t scalar) {
+Traffic traffic(const std::vector<long>& hidden, std::size_t scalar) {
   const long pad = static_cast<long>(64 / scalar);
   Traffic t;
   long fan_in = kInputs;
-  const long m = static_cast<long>(kHidden.size());
-  for (long h : kHidden) {
+  const long m = static_cast<long>(hidden.size());
+  for (long h : hidden) {
     const long ld = (h + pad - 1) / pad * pad;
     t.hidden_bytes += static_cast<double>(ld * (fan_in + 1) * static_cast<long>(scalar));
     t.weight_bytes += static_cast<double>((ld * (fan_in + 1) + kClasses * (h + 1)) * static_cast<long>(scalar));
@@ -322,28 +370,37 @@ int main(int argc, char** argv) try {
   const colearn::ActivationPtr sigmoid = registry.create_shared<colearn::Activation>(
       registry.require(colearn::PluginKind::Activation, "sigmoid"), colearn::Params(), context);
 
-  std::cout << fmt::format("# collab_bench: {} | net 784-150-100-50 (+3 heads +collab) | samples ft={} pt={} warmup={}"
-                           " | plugin {}\n",
-                           data.source, opt.samples, opt.pretrain_samples, opt.warmup, learner_record.path);
+  std::string net = std::to_string(kInputs);
+  for (long h : opt.hidden) net += "-" + std::to_string(h);
+  std::cout << fmt::format("# collab_bench: {} | net {} (+{} heads +collab) | train images {} | samples ft={} pt={} "
+                           "warmup={} | plugin {}\n",
+                           data.source, net, opt.hidden.size(),
+                           opt.train_limit > 0 ? std::min<long>(opt.train_limit, data.train.count) : data.train.count,
+                           opt.samples, opt.pretrain_samples, opt.warmup, learner_record.path);
   Eigen::VectorXd x(kInputs), y(kClasses);
-  for (const std::string& variant : opt.variants) {
-    const bool use_double = variant.rfind("double", 0) == 0;
-    const bool skip = variant.find("skip") != std::string::npos;
+  for (const std::string& variant_name : opt.variants) {
+    const Variant variant = parse_variant(variant_name);
     std::map<std::string, colearn::ParamValue> given{
-        {"hidden", std::vector<std::int64_t>(kHidden.begin(), kHidden.end())},
-        {"precision", std::string(use_double ? "double" : "float")},
-        {"skip_zero_inputs", skip},
+        {"hidden", std::vector<std::int64_t>(opt.hidden.begin(), opt.hidden.end())},
+        {"precision", std::string(variant.use_double ? "double" : "float")},
+        {"skip_zero_inputs", variant.skip},
+        {"kernels", std::string(variant.fast ? "fast" : "reference")},
         {"hidden_activation", std::vector<colearn::ActivationPtr>{sigmoid}},
         {"output_activation", sigmoid},
         {"collab_activation", sigmoid}};
+    if (variant.deferred) {
+      given["update"] = std::string("deferred");
+      if (opt.deferred_rank > 0) given["deferred_rank"] = static_cast<std::int64_t>(opt.deferred_rank);
+    }
     auto learner = registry.create<colearn::Learner>(learner_record, colearn::make_params(learner_record.params, given),
                                                      context);
     learner->setup(colearn::ProblemShape{kInputs, kClasses, 0, static_cast<int>(kClasses)}, opt.seed);
     const std::size_t outputs = learner->output_names().size();
     Eigen::VectorXd diag(static_cast<Eigen::Index>(learner->diagnostics().size()));
     std::mt19937_64 rng(opt.seed + 1);
-    const std::string name = opt.name + "_" + variant + tag;
-    const std::size_t n_train = static_cast<std::size_t>(data.train.count);
+    const std::string name = opt.name + "_" + variant.name + tag;
+    const std::size_t n_train = static_cast<std::size_t>(
+        opt.train_limit > 0 ? std::min<long>(opt.train_limit, data.train.count) : data.train.count);
 
     if (opt.pretrain_samples > 0) {
       const auto order = make_order(n_train, static_cast<std::size_t>(opt.pretrain_samples), rng);
@@ -371,7 +428,7 @@ int main(int argc, char** argv) try {
 
   if (opt.bound) {
     for (const std::size_t scalar : {sizeof(float), sizeof(double)}) {
-      const Traffic t = traffic(scalar);
+      const Traffic t = traffic(opt.hidden, scalar);
       const double bw = scalar == sizeof(float) ? stream_bandwidth<float>(t.weight_bytes)
                                                 : stream_bandwidth<double>(t.weight_bytes);
       // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads

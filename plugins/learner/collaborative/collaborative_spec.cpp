@@ -44,6 +44,10 @@ ParamSpecs collaborative_param_specs() {
                                  "skip W_j columns whose input is exactly 0 (exact; MNIST: ~80% of pixels)"));
   s.push_back(ParamSpec::boolean("fuse_updates", true,
                                  "defer W_j's rank-1 update into the next forward pass (same numbers, one pass)"));
+  s.push_back(ParamSpec::string("kernels", "reference",
+                                "reference: the summation order of earlier versions (same numbers bit for bit); "
+                                "fast: blocked kernels that sum in another order (same mathematics, other rounding)")
+                  .one_of({"reference", "fast"}));
   for (int p = 0; p < 3; ++p) {
     const std::string prefix = std::string(kPhaseNames[p]) + ".";
     const double alpha_default = p == 0 ? 0.0 : 1.0;  // pretraining freezes W_j
@@ -128,6 +132,7 @@ CollaborativeSpec spec_from_params(const Params& params) {
   spec.use_double = params.get_string("precision") == "double";
   spec.skip_zero_inputs = params.get_bool("skip_zero_inputs");
   spec.fuse_updates = params.get_bool("fuse_updates");
+  spec.fast_kernels = params.get_string("kernels") == "fast";
   for (int p = 0; p < 3; ++p) {
     const std::string prefix = std::string(kPhaseNames[p]) + ".";
     PhaseGains& g = spec.phases[static_cast<std::size_t>(p)];

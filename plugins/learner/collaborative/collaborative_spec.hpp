@@ -62,6 +62,7 @@ struct CollaborativeSpec {
   bool use_double = false;                         // precision: double (else float)
   bool skip_zero_inputs = false;                   // skip W_j columns whose input is exactly 0
   bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
+  bool fast_kernels = false;                       // kernels: fast (another summation order)
   std::array<PhaseGains, 3> phases;                // indexed by PhaseId
   /// Online phase in closed loop (docs/delay-aware-gain.md): the loop's delay d in steps
   /// (nullopt: `auto`, the delay the task declares in ProblemShape::loop_delay_steps),

@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "engine_impl.hpp"
+#include "gram_kernel.hpp"
 
 namespace colearn::collaborative {
 
@@ -10,7 +11,9 @@ template <class T>
 double EngineT<T>::sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g) {
   double alpha_d = g.alpha_v * static_cast<double>(x_next.squaredNorm());
   if (g.alpha > 0.0 && g.alpha_v > 0.0) {
-    const double vs_sq = g.norm == GainNorm::Frobenius ? frobenius_sq(L) : spectral_sq(L, g.power_iterations);
+    const double vs_sq = g.norm == GainNorm::Frobenius ? frobenius_sq(L)
+                         : L.vs_lines.size() > 0      ? spectral_sq_fast(L, g.power_iterations)
+                                                      : spectral_sq(L, g.power_iterations);
     alpha_d += g.alpha * g.alpha / g.alpha_v * static_cast<double>(x_in.squaredNorm()) * vs_sq;
   }
   return alpha_d;
@@ -36,6 +39,20 @@ double EngineT<T>::spectral_sq(Layer& L, int squarings) {
   L.gram = L.gram_t.template cast<double>();
   const double rounding = 1.0 + 2.0 * static_cast<double>(L.units) * std::numeric_limits<T>::epsilon();
   return rounding * spectral_norm_sq_upper_bound(L.gram, squarings, L.work_a, L.work_b);
+}
+
+template <class T>
+double EngineT<T>::spectral_sq_fast(Layer& L, int squarings) {
+  L.vs_lines.leftCols(L.units).noalias() = L.V.leftCols(L.units) * L.ds.asDiagonal();
+  const Index k = L.gram_t.rows();
+  gram_of_rows(L.vs_lines.data(), k, L.vs_lines.cols(), L.gram_t.data());
+  L.gram = L.gram_t.template cast<double>();
+  // |G_computed - G| <= gamma |M| |M|^T entrywise (M = V_j S_j, formed and summed in T),
+  // and || |M| |M|^T ||_2 <= || M ||_F^2 = tr(G) (up to the same factor).
+  const double n_eps = static_cast<double>(L.units + 2) * std::numeric_limits<T>::epsilon();
+  const double gamma = n_eps / (1.0 - n_eps);
+  const double trace = L.gram.trace();
+  return spectral_norm_sq_upper_bound(L.gram, squarings, L.work_a, L.work_b) + gamma * (1.0 + gamma) * trace;
 }
 
 template double EngineT<float>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&);

@@ -56,6 +56,7 @@ class EngineT final : public Engine {
     Vec back;           // units: V_j^T L_j E_j (first units columns of V_j)
     RowMat vs;          // P x units: V_j S_j
     Mat gram_t;         // k x k, k = min(P, units): Gram matrix of V_j S_j
+    RowMat vs_lines;    // kernels: fast: P x (units rounded up to a cache line), V_j S_j, zero padded
     Eigen::MatrixXd gram, work_a, work_b;
     Vec column_sq;      // units: squared norms of V_j's columns (Frobenius form)
     std::vector<Index> all_columns;     // 0..inputs-1
@@ -100,8 +101,11 @@ class EngineT final : public Engine {
   /// Upper bound on ||V_j S_j||_2^2 (gain_rule.hpp); the factor covers the rounding of the
   /// Gram matrix in T (relative error below units * epsilon).
   double spectral_sq(Layer& L, int squarings);
+  /// The same bound from the blocked Gram kernel (kernels: fast, P <= units), with the
+  /// Gram matrix's rounding covered rigorously: + gamma_{units+2} tr(G).
+  double spectral_sq_fast(Layer& L, int squarings);
 
-  const bool skip_zero_, fuse_;
+  const bool skip_zero_, fuse_, fast_kernels_;
   const Index bias_, input_dim_, target_dim_, regressor_dim_, out_;
   const Activation* phi_o_;
   const Activation* phi_c_;

@@ -55,6 +55,7 @@ template <class T>
 EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed)
     : skip_zero_(spec.skip_zero_inputs),
       fuse_(spec.fuse_updates),
+      fast_kernels_(spec.fast_kernels),
       bias_(spec.bias ? 1 : 0),
       input_dim_(shape.input_dim),
       target_dim_(shape.target_dim),
@@ -122,6 +123,10 @@ void EngineT<T>::allocate_buffers(Layer& L) {
   L.vs = RowMat::Zero(out_, L.units);
   const Index k = std::min(out_, L.units);
   L.gram_t = Mat::Zero(k, k);
+  if (fast_kernels_ && out_ <= L.units) {
+    constexpr Index kLanes = static_cast<Index>(64 / sizeof(T));
+    L.vs_lines = RowMat::Zero(out_, (L.units + kLanes - 1) / kLanes * kLanes);
+  }
   L.gram = Eigen::MatrixXd::Zero(k, k);
   L.work_a = Eigen::MatrixXd::Zero(k, k);
   L.work_b = Eigen::MatrixXd::Zero(k, k);

@@ -842,3 +842,47 @@ TEST_CASE("collaborative: a weights-only load keeps the phase to the schedule; r
   CHECK_THROWS_WITH(other->load_state(CheckpointReader(sgd.bytes(), "x.ckpt"), StateScope::Weights),
                     Catch::Contains("x.ckpt: written by the learner 'sgd', not by collaborative"));
 }
+
+// --- kernels: fast ---------------------------------------------------------------------
+
+TEST_CASE("collaborative: kernels fast bound ||V S|| from above and stay within rounding of the reference",
+          "[learner][collaborative][fast]") {
+  const std::string precision = GENERATE(as<std::string>{}, "float", "double");
+  const double l0 = GENERATE(1e-4, 50.0);  // the bound loose, then cutting every gain
+  const std::vector<std::int64_t> hidden = GENERATE(ints({20, 7}), ints({3, 9}));  // P <= units; P > units
+  INFO("precision " << precision << ", l0 " << l0 << ", hidden " << hidden[0] << "," << hidden[1]);
+  const bool single = precision == "float";
+  auto make = [&](const std::string& kernels) {
+    auto learner = make_core({{"hidden", hidden}, {"precision", precision}, {"kernels", kernels}, {"finetune.l0", l0}});
+    learner->setup(ProblemShape{12, 4, 0, 4}, 3);
+    learner->begin_phase("finetune");
+    return learner;
+  };
+  auto reference = make("reference"), fast = make("fast");
+  const Problem p = random_problem(80, 12, 4, 0, 5, 0.3);
+  VectorXd diag_ref(reference->diagnostics().size()), diag_fast(fast->diagnostics().size());
+  double worst_bound = 0.0, worst_gap = 0.0;
+  for (std::size_t k = 0; k < p.x.size(); ++k) {
+    Reference exact = Reference::from(*fast, true, false, 0);  // SVD norms at the fast run's step-k weights
+    exact.step(p.x[k], p.y[k], p.r[k], nullptr, fast->spec().phases[1]);
+    REQUIRE(reference->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_ref) == StepStatus::Ok);
+    REQUIRE(fast->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_fast) == StepStatus::Ok);
+    for (Index o = 0; o < 2; ++o) {
+      const double bound = diag_fast[o * 5 + 1];
+      worst_bound = std::max(worst_bound, bound / exact.bounds[static_cast<std::size_t>(o)]);
+      worst_gap = std::max(worst_gap, std::abs(bound / diag_ref[o * 5 + 1] - 1.0));
+      CHECK(diag_fast[o * 5] <= bound);
+      CHECK(diag_fast[o * 5 + 3] >= 0.5 - 1e-9);  // certified with kappa's room
+    }
+  }
+  INFO("largest fast bound / exact bound " << worst_bound << ", largest relative gap to the reference bound "
+                                           << worst_gap);
+  // Never looser than the truth allows: the gain bound sits at or below the exact one
+  // (float: up to the rounding of ||s||^2 and ||x||^2 in float, which neither path covers).
+  CHECK(worst_bound <= 1.0 + (single ? 1e-5 : 1e-12));
+  CHECK(worst_gap < (single ? 1e-4 : 1e-12));
+  for (const char* w : {"W1", "W2", "V1", "V2", "Wn"}) {
+    INFO(w);
+    CHECK(max_rel_diff(fast->weights(w), reference->weights(w)) < (single ? 1e-5 : 1e-12));
+  }
+}
