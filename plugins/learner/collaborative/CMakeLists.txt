@@ -1,7 +1,7 @@
 # The collaborative end-to-end learner (SPEC.md sections 1-3, 6). The learner's code is a
 # static library so that the plugin, its tests and benchmarks/collab_bench share one build.
 add_library(colearn_learner_collaborative_core STATIC collaborative_learner.cpp collaborative_spec.cpp
-            engine_setup.cpp engine_step.cpp engine_gains.cpp gain_rule.cpp)
+            engine_setup.cpp engine_step.cpp engine_gains.cpp engine_deferred.cpp gain_rule.cpp)
 target_include_directories(colearn_learner_collaborative_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(colearn_learner_collaborative_core PUBLIC colearn_sdk)
 set_target_properties(colearn_learner_collaborative_core PROPERTIES

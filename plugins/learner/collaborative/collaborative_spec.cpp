@@ -48,6 +48,14 @@ ParamSpecs collaborative_param_specs() {
                                 "reference: the summation order of earlier versions (same numbers bit for bit); "
                                 "fast: blocked kernels that sum in another order (same mathematics, other rounding)")
                   .one_of({"reference", "fast"}));
+  s.push_back(ParamSpec::string("update", "sequential",
+                                "sequential: W_j's rank-1 update every sample (law 14 as written); deferred: keep the "
+                                "last deferred_rank updates pending, forward from the stale W_j plus their dot "
+                                "products, apply them as one rank-P pass (same mathematics, other rounding)")
+                  .one_of({"sequential", "deferred"}));
+  s.push_back(ParamSpec::integer("deferred_rank", 8, "P of update: deferred: rank-1 updates applied per pass over W_j")
+                  .min(1)
+                  .max(64));
   for (int p = 0; p < 3; ++p) {
     const std::string prefix = std::string(kPhaseNames[p]) + ".";
     const double alpha_default = p == 0 ? 0.0 : 1.0;  // pretraining freezes W_j
@@ -133,6 +141,8 @@ CollaborativeSpec spec_from_params(const Params& params) {
   spec.skip_zero_inputs = params.get_bool("skip_zero_inputs");
   spec.fuse_updates = params.get_bool("fuse_updates");
   spec.fast_kernels = params.get_string("kernels") == "fast";
+  spec.deferred_update = params.get_string("update") == "deferred";
+  spec.deferred_rank = static_cast<Index>(params.get_int("deferred_rank"));
   for (int p = 0; p < 3; ++p) {
     const std::string prefix = std::string(kPhaseNames[p]) + ".";
     PhaseGains& g = spec.phases[static_cast<std::size_t>(p)];

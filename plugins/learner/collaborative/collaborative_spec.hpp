@@ -63,6 +63,8 @@ struct CollaborativeSpec {
   bool skip_zero_inputs = false;                   // skip W_j columns whose input is exactly 0
   bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
   bool fast_kernels = false;                       // kernels: fast (another summation order)
+  bool deferred_update = false;                    // update: deferred (W_j's rank-1 updates P at a time)
+  Eigen::Index deferred_rank = 8;                  // P of update: deferred
   std::array<PhaseGains, 3> phases;                // indexed by PhaseId
   /// Online phase in closed loop (docs/delay-aware-gain.md): the loop's delay d in steps
   /// (nullopt: `auto`, the delay the task declares in ProblemShape::loop_delay_steps),

@@ -94,4 +94,91 @@ void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, co
   }
 }
 
+// --- the rank-p pass of update: deferred -------------------------------------------------
+// The p pending rank-1 updates delta_i x_i^T (i = 0..p-1, oldest first) are applied in one
+// pass: per element w <- w + delta_0 x_0[c] + ... + delta_{p-1} x_{p-1}[c], in that order,
+// then (kForward) z <- z + w b_c. delta_i is the column at deltas + i * ld; x_i[c] is
+// xs[c * stride + i], so one column's p inputs are contiguous. A column whose p inputs
+// are all 0 is an exact no-op and may be left out of the list.
+
+template <class T, int kVectors, bool kForward>
+inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T* deltas, Index p, const T* xs,
+                            Index stride, T* z, const T* b) {
+  using V = typename CacheLine<T>::Vector;
+  constexpr int kLanes = CacheLine<T>::kLanes;
+  V z_block[kVectors];
+  if constexpr (kForward)
+    for (int r = 0; r < kVectors; ++r) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
+  for (Index k = 0; k < n; ++k) {
+    const Index c = cols[k];
+    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, 64));
+    const T* x_c = xs + c * stride;
+    V v[kVectors];
+    for (int r = 0; r < kVectors; ++r) std::memcpy(&v[r], w + r * kLanes, sizeof(V));
+    for (Index i = 0; i < p; ++i) {
+      const T x_ic = x_c[i];
+      const T* d = deltas + i * ld;
+#pragma GCC unroll 8
+      for (int r = 0; r < kVectors; ++r) {
+        V dv;
+        std::memcpy(&dv, d + r * kLanes, sizeof(V));
+        v[r] = v[r] + dv * x_ic;
+      }
+    }
+    for (int r = 0; r < kVectors; ++r) {
+      std::memcpy(w + r * kLanes, &v[r], sizeof(V));
+      if constexpr (kForward) z_block[r] = z_block[r] + v[r] * b[c];
+    }
+  }
+  if constexpr (kForward)
+    for (int r = 0; r < kVectors; ++r) std::memcpy(z + r * kLanes, &z_block[r], sizeof(V));
+}
+
+/// The rank-p pass over columns cols[0..n) of W (ld rows, a multiple of a cache line); with
+/// kForward also z += W_new b over the same columns (z is added to).
+template <class T, bool kForward>
+void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* deltas, Index p, const T* xs,
+                       Index stride, T* z, const T* b) {
+  constexpr Index kLanes = CacheLine<T>::kLanes;
+  for (Index r0 = 0; r0 < ld;) {
+    const Index vectors = std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors);
+    T* w = W + r0;
+    const T* d = deltas + r0;
+    T* zr = kForward ? z + r0 : nullptr;
+    switch (vectors) {
+      case 8: rank_block_pass<T, 8, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 7: rank_block_pass<T, 7, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 6: rank_block_pass<T, 6, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 5: rank_block_pass<T, 5, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 4: rank_block_pass<T, 4, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 3: rank_block_pass<T, 3, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      case 2: rank_block_pass<T, 2, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+      default: rank_block_pass<T, 1, kForward>(w, ld, cols, n, d, p, xs, stride, zr, b); break;
+    }
+    r0 += vectors * kLanes;
+  }
+}
+
+/// q_i = sum over the listed columns of xs[c * stride + i] b_c, for i < p (q is overwritten).
+template <class T>
+void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p, const T* b, T* q) {
+  for (Index i = 0; i < p; ++i) q[i] = T(0);
+  for (Index k = 0; k < n; ++k) {
+    const Index c = cols[k];
+    const T* x_c = xs + c * stride;
+    const T b_c = b[c];
+    for (Index i = 0; i < p; ++i) q[i] = q[i] + x_c[i] * b_c;
+  }
+}
+
+/// z += sum_{i < p} delta_i q_i, i in order (delta_i at deltas + i * ld).
+template <class T>
+void add_pending_products(const T* deltas, Index ld, Index p, const T* q, T* z) {
+  for (Index i = 0; i < p; ++i) {
+    const T* d = deltas + i * ld;
+    const T q_i = q[i];
+    for (Index r = 0; r < ld; ++r) z[r] = z[r] + d[r] * q_i;
+  }
+}
+
 }  // namespace colearn::collaborative

@@ -1,7 +1,8 @@
 // EngineT<T>: the collaborative learner's engine for one precision. Its members are
 // defined by concern in engine_setup.cpp (initial draws, weights(), save()),
-// engine_step.cpp (forward, errors, laws 14-16) and engine_gains.cpp (alpha d(k) per
-// sub-system: the norm of V_j S_j), each instantiated for float and double.
+// engine_step.cpp (forward, errors, laws 14-16), engine_gains.cpp (alpha d(k) per
+// sub-system: the norm of V_j S_j) and engine_deferred.cpp (update: deferred), each
+// instantiated for float and double.
 //
 // Layout and speed (docs/PERFORMANCE.md): W_j is column-major with its rows padded to a
 // cache line, so column c of W_j is the contiguous vector that input x_j[c] scales. The
@@ -10,12 +11,15 @@
 // The element operations are the same in both orders, so fused and straightforward runs
 // give the same numbers bit for bit (tested). V_j is row-major (its uses are row dots).
 //
-// State: the learned weights are Layer::W, Layer::V and Wn_; between steps a deferred
-// update may be pending (Layer::pending, Layer::pending_delta and the inputs x_[cur_]);
-// flush() applies it, after which every other member is scratch of the next step. So a
-// checkpoint (save_state) is the three weight families after flush(); a member added here
-// that carries numbers from one step to the next must be saved too (test_collaborative.cpp
-// "a saved state continues ... bit for bit" fails otherwise).
+// State: the learned weights are Layer::W, Layer::V and Wn_; between steps updates of W_j
+// may be pending: update: sequential, the fused one (Layer::pending, Layer::pending_delta
+// and the inputs x_[cur_]); update: deferred, up to P (Layer::deferred_deltas,
+// deferred_inputs, deferred_count). flush() applies them, after which every other member
+// is scratch of the next step. So a checkpoint (save_state) is the three weight families
+// after flush() in sequential mode (the flush is exact there); in deferred mode a flush is
+// another rounding, so save_state writes the pending updates as they are. A member added
+// here that carries numbers from one step to the next must be saved too
+// (test_collaborative.cpp "a saved state continues ... bit for bit" fails otherwise).
 #pragma once
 
 #include <array>
@@ -59,6 +63,12 @@ class EngineT final : public Engine {
     RowMat vs_lines;    // kernels: fast: P x (units rounded up to a cache line), V_j S_j, zero padded
     Eigen::MatrixXd gram, work_a, work_b;
     Vec column_sq;      // units: squared norms of V_j's columns (Frobenius form)
+    // update: deferred: the p < P rank-1 updates delta_i x_i^T not yet added to W (oldest first)
+    Mat deferred_deltas;                 // ld x P: delta_i
+    Mat deferred_inputs;                 // P x inputs: column c holds x_0[c] .. x_{P-1}[c]
+    Index deferred_count = 0;            // p
+    Vec deferred_dots;                   // P: x_i . x of the current forward
+    std::vector<char> deferred_nonzero;  // inputs: some pending x_i[c] != 0 (zero-skipping only)
     std::vector<Index> all_columns;     // 0..inputs-1
     std::vector<Index> active_columns;  // scratch: the columns a zero-skipping pass visits
     const Activation* sigma = nullptr;
@@ -93,6 +103,17 @@ class EngineT final : public Engine {
   void forward_collab();
   void record(Eigen::Ref<Eigen::VectorXd>& diag, Index o, const GainDecision& d);
 
+  // engine_deferred.cpp (update: deferred)
+  /// z = (W + sum_i delta_i x_i^T) x. With `may_apply` and P updates pending, they are
+  /// added to W in the same pass (rank-P); otherwise W is only read.
+  void forward_deferred(Layer& L, const Vec& x, bool may_apply);
+  /// Queues this step's delta_j x_j^T (applied now when P are pending and fuse_updates is off).
+  void push_deferred(Layer& L, const Vec& x_in);
+  /// Adds every pending update to W (rank p).
+  void flush_deferred(Layer& L);
+  /// W_j with the pending updates applied, leaving the engine as it is (weights(), save()).
+  Mat effective_weights(const Layer& L) const;
+
   // engine_gains.cpp
   /// alpha d_j(k) = alpha_v ||s_j||^2 + (alpha^2 / alpha_v) ||x_j||^2 ||V_j S_j||^2: the paper's
   /// alpha_j d_j when alpha = alpha_v (fine-tuning) or alpha = 0 (pretraining, d_j = ||s_j||^2).
@@ -105,7 +126,8 @@ class EngineT final : public Engine {
   /// Gram matrix's rounding covered rigorously: + gamma_{units+2} tr(G).
   double spectral_sq_fast(Layer& L, int squarings);
 
-  const bool skip_zero_, fuse_, fast_kernels_;
+  const bool skip_zero_, fuse_, fast_kernels_, deferred_;
+  const Index rank_;  // P of update: deferred
   const Index bias_, input_dim_, target_dim_, regressor_dim_, out_;
   const Activation* phi_o_;
   const Activation* phi_c_;

@@ -56,6 +56,8 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
     : skip_zero_(spec.skip_zero_inputs),
       fuse_(spec.fuse_updates),
       fast_kernels_(spec.fast_kernels),
+      deferred_(spec.deferred_update),
+      rank_(spec.deferred_rank),
       bias_(spec.bias ? 1 : 0),
       input_dim_(shape.input_dim),
       target_dim_(shape.target_dim),
@@ -131,6 +133,12 @@ void EngineT<T>::allocate_buffers(Layer& L) {
   L.work_a = Eigen::MatrixXd::Zero(k, k);
   L.work_b = Eigen::MatrixXd::Zero(k, k);
   L.column_sq = Vec::Zero(L.units);
+  if (deferred_) {
+    L.deferred_deltas = Mat::Zero(L.ld, rank_);
+    L.deferred_inputs = Mat::Zero(rank_, L.inputs);
+    L.deferred_dots = Vec::Zero(rank_);
+    L.deferred_nonzero.assign(static_cast<std::size_t>(L.inputs), 0);
+  }
   L.all_columns.resize(static_cast<std::size_t>(L.inputs));
   for (Index c = 0; c < L.inputs; ++c) L.all_columns[static_cast<std::size_t>(c)] = c;
   L.active_columns.assign(static_cast<std::size_t>(L.inputs), 0);
@@ -138,7 +146,7 @@ void EngineT<T>::allocate_buffers(Layer& L) {
 
 template <class T>
 Eigen::MatrixXd EngineT<T>::weights(const std::string& name) {
-  flush();
+  if (!deferred_) flush();  // exact in sequential mode; deferred: effective_weights() leaves the state alone
   if (name == "Wn") return Wn_.template cast<double>();
   if (name.size() >= 2 && (name[0] == 'W' || name[0] == 'V')) {
     std::size_t j = 0;
@@ -149,7 +157,7 @@ Eigen::MatrixXd EngineT<T>::weights(const std::string& name) {
     }
     if (j >= 1 && j <= layers_.size()) {
       const Layer& L = layers_[j - 1];
-      if (name[0] == 'W') return L.W.topRows(L.units).template cast<double>();
+      if (name[0] == 'W') return effective_weights(L).topRows(L.units).template cast<double>();
       return L.V.template cast<double>();
     }
   }
@@ -159,7 +167,7 @@ Eigen::MatrixXd EngineT<T>::weights(const std::string& name) {
 
 template <class T>
 void EngineT<T>::save(std::ostream& out) {
-  flush();
+  if (!deferred_) flush();
   out.precision(std::numeric_limits<T>::max_digits10);
   out << "# colearn collaborative learner weights\n"
       << "precision " << (sizeof(T) == 4 ? "float" : "double") << "\n"
@@ -170,7 +178,7 @@ void EngineT<T>::save(std::ostream& out) {
   out << "\n";
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const Layer& L = layers_[l];
-    write_matrix(out, "W" + std::to_string(l + 1), L.W.topRows(L.units));
+    write_matrix(out, "W" + std::to_string(l + 1), effective_weights(L).topRows(L.units));
     write_matrix(out, "V" + std::to_string(l + 1), L.V);
   }
   write_matrix(out, "Wn", Wn_);

@@ -17,7 +17,10 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
   bool finite = true;
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
-    forward_layer(L, x_pending[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
+    if (deferred_)
+      forward_deferred(L, x[static_cast<std::size_t>(l)], /*may_apply=*/true);
+    else
+      forward_layer(L, x_pending[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
     activate_layer(L, x[static_cast<std::size_t>(l + 1)], l);
     finite = finite && L.z.allFinite();
   }
@@ -58,7 +61,9 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
 
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
-    if (g.alpha > 0.0) {
+    if (g.alpha > 0.0 && deferred_) {
+      push_deferred(L, x[static_cast<std::size_t>(l)]);  // law (14), applied P at a time
+    } else if (g.alpha > 0.0) {
       L.pending = true;                                   // law (14), applied in the next pass
       if (!fuse_) flush_layer(L, x[static_cast<std::size_t>(l)]);
     }
@@ -105,13 +110,16 @@ double EngineT<T>::output_errors(const TrainingSample& sample, Eigen::Ref<Eigen:
 
 template <class T>
 void EngineT<T>::predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) {
-  flush();
+  if (!deferred_) flush();  // exact in sequential mode; deferred mode leaves its pending updates alone
   const Index m = static_cast<Index>(layers_.size());
-  std::vector<Vec>& x = x_[cur_];  // free: nothing is pending after flush()
+  std::vector<Vec>& x = x_[cur_];  // free: nothing sequential is pending after flush()
   x[0].head(input_dim_) = input.template cast<T>();
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
-    forward_layer(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
+    if (deferred_)
+      forward_deferred(L, x[static_cast<std::size_t>(l)], /*may_apply=*/false);
+    else
+      forward_layer(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l)]);
     activate_layer(L, x[static_cast<std::size_t>(l + 1)], l);
     outputs.col(l) = phi_.segment(l * out_, out_).template cast<double>();
   }
@@ -121,8 +129,10 @@ void EngineT<T>::predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::
 
 template <class T>
 void EngineT<T>::flush() {
-  for (std::size_t l = 0; l < layers_.size(); ++l)
+  for (std::size_t l = 0; l < layers_.size(); ++l) {
     if (layers_[l].pending) flush_layer(layers_[l], x_[cur_][l]);
+    if (deferred_) flush_deferred(layers_[l]);
+  }
 }
 
 template <class T>

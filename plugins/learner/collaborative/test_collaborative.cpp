@@ -886,3 +886,153 @@ TEST_CASE("collaborative: kernels fast bound ||V S|| from above and stay within 
     CHECK(max_rel_diff(fast->weights(w), reference->weights(w)) < (single ? 1e-5 : 1e-12));
   }
 }
+
+// --- update: deferred ------------------------------------------------------------------
+
+namespace {
+
+/// Steps over p (pretrain, then two fine-tuning epochs); returns every step's diagnostics
+/// and the saved weights. `probe` makes predict(), weights() and save() calls in between.
+std::pair<std::vector<VectorXd>, std::string> run_collaborative(std::map<std::string, ParamValue> given,
+                                                                const Problem& p, bool probe = false) {
+  auto learner = make_core(std::move(given));
+  learner->setup(ProblemShape{static_cast<Index>(p.x[0].size()), static_cast<Index>(p.y[0].size()), 0, 3}, 6);
+  VectorXd diag(learner->diagnostics().size());
+  MatrixXd out(p.y[0].size(), static_cast<Index>(learner->output_names().size()));
+  std::vector<VectorXd> diags;
+  for (const char* phase : {"pretrain", "finetune", "finetune"}) {
+    learner->begin_phase(phase);
+    for (std::size_t k = 0; k < p.x.size(); ++k) {
+      REQUIRE(learner->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag) == StepStatus::Ok);
+      diags.push_back(diag);
+      if (probe && k % 7 == 3) {
+        learner->predict(p.x[(k + 1) % p.x.size()], out);
+        (void)learner->weights("W1");
+        std::ostringstream ignored;
+        learner->save(ignored);
+      }
+    }
+    learner->end_epoch();
+  }
+  std::ostringstream saved;
+  saved.precision(17);
+  learner->save(saved);
+  return {diags, saved.str()};
+}
+
+bool same_diagnostics(const std::vector<VectorXd>& a, const std::vector<VectorXd>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i] != b[i]) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("collaborative: update deferred equals the sequential laws within rounding", "[learner][collaborative][deferred]") {
+  const std::int64_t rank = GENERATE(2, 4, 8);
+  const double l0 = GENERATE(0.01, 50.0);  // the gain bound loose, then active
+  INFO("deferred_rank " << rank << ", l0 " << l0);
+  const Problem p = random_problem(60, 30, 3, 0, 8, 0.5);
+  std::map<std::string, ParamValue> base{{"hidden", ints({17, 9})}, {"precision", std::string("double")},
+                                         {"finetune.l0", l0}};
+  auto sequential = make_core(base);
+  auto deferred_given = base;
+  deferred_given["update"] = std::string("deferred");
+  deferred_given["deferred_rank"] = rank;
+  auto deferred = make_core(deferred_given);
+  for (auto* learner : {sequential.get(), deferred.get()}) {
+    learner->setup(ProblemShape{30, 3, 0, 3}, 6);
+    learner->begin_phase("finetune");
+  }
+  VectorXd diag_s(sequential->diagnostics().size()), diag_d(deferred->diagnostics().size());
+  double worst = 0.0;
+  for (int epoch = 0; epoch < 2; ++epoch)
+    for (std::size_t k = 0; k < p.x.size(); ++k) {
+      REQUIRE(sequential->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_s) == StepStatus::Ok);
+      REQUIRE(deferred->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_d) == StepStatus::Ok);
+      worst = std::max(worst, (diag_d - diag_s).cwiseAbs().maxCoeff() / std::max(1.0, diag_s.cwiseAbs().maxCoeff()));
+    }
+  INFO("largest relative difference of a diagnostic " << worst);
+  CHECK(worst < 1e-11);
+  for (const char* w : {"W1", "W2", "V1", "V2", "Wn"}) {
+    INFO(w);
+    CHECK(max_rel_diff(deferred->weights(w), sequential->weights(w)) < 1e-11);
+  }
+  CHECK(max_rel_diff(deferred->weights("W1"), sequential->weights("W1")) > 0.0);  // really another rounding
+}
+
+TEST_CASE("collaborative: update deferred with rank 1 is the sequential path bit for bit",
+          "[learner][collaborative][deferred]") {
+  const std::string precision = GENERATE(as<std::string>{}, "float", "double");
+  INFO("precision " << precision);
+  const Problem p = random_problem(50, 30, 3, 0, 8, 0.6);
+  std::map<std::string, ParamValue> sequential{{"hidden", ints({17, 9})}, {"precision", precision}};
+  auto deferred = sequential;
+  deferred["update"] = std::string("deferred");
+  deferred["deferred_rank"] = std::int64_t{1};
+  const auto a = run_collaborative(sequential, p), b = run_collaborative(deferred, p);
+  CHECK(same_diagnostics(a.first, b.first));
+  CHECK(a.second == b.second);
+}
+
+TEST_CASE("collaborative: update deferred is deterministic; predict, weights and save change nothing; "
+          "zero-skipping and unfused give its numbers bit for bit",
+          "[learner][collaborative][deferred]") {
+  const std::string precision = GENERATE(as<std::string>{}, "float", "double");
+  INFO("precision " << precision);
+  const Problem p = random_problem(50, 30, 3, 0, 9, 0.7);
+  auto given = [&](bool skip, bool fuse) {
+    return std::map<std::string, ParamValue>{{"hidden", ints({17, 9})}, {"precision", precision},
+                                             {"update", std::string("deferred")}, {"deferred_rank", std::int64_t{4}},
+                                             {"skip_zero_inputs", skip}, {"fuse_updates", fuse}};
+  };
+  const auto plain = run_collaborative(given(false, true), p);
+  const auto again = run_collaborative(given(false, true), p);
+  const auto probed = run_collaborative(given(false, true), p, /*probe=*/true);
+  CHECK(same_diagnostics(plain.first, again.first));
+  CHECK(plain.second == again.second);
+  CHECK(same_diagnostics(plain.first, probed.first));
+  CHECK(plain.second == probed.second);
+  for (auto [skip, fuse] : {std::pair{true, true}, std::pair{false, false}, std::pair{true, false}}) {
+    INFO("skip " << skip << ", fuse " << fuse);
+    const auto other = run_collaborative(given(skip, fuse), p);
+    CHECK(same_diagnostics(plain.first, other.first));
+    CHECK(plain.second == other.second);
+  }
+  // and it is another rounding than the sequential path
+  auto sequential = given(false, true);
+  sequential["update"] = std::string("sequential");
+  CHECK(run_collaborative(sequential, p).second != plain.second);
+}
+
+TEST_CASE("collaborative: every mode's step and predict allocate nothing (through the built plugin)",
+          "[learner][collaborative][alloc]") {
+  const std::string update = GENERATE(as<std::string>{}, "sequential", "deferred");
+  const std::string kernels = GENERATE(as<std::string>{}, "reference", "fast");
+  const bool skip = GENERATE(false, true);
+  const std::string precision = GENERATE(as<std::string>{}, "float", "double");
+  INFO(update << ", kernels " << kernels << ", skip " << skip << ", " << precision);
+  auto learner = make_built({{"hidden", ints({30, 20, 10})},
+                             {"precision", precision},
+                             {"skip_zero_inputs", skip},
+                             {"kernels", kernels},
+                             {"update", update},
+                             {"deferred_rank", std::int64_t{3}}});
+  learner->setup(ProblemShape{40, 4, 0, 4}, 2);
+  const Problem p = random_problem(20, 40, 4, 0, 3, 0.5);
+  VectorXd diag(learner->diagnostics().size());
+  MatrixXd out(4, 4);
+  long during = 0;
+  for (const char* phase : {"pretrain", "finetune", "online"}) {
+    learner->begin_phase(phase);
+    colearn::test::AllocationCount count;
+    for (std::size_t k = 0; k < p.x.size(); ++k) {
+      learner->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag);
+      if (k % 5 == 2) learner->predict(p.x[k], out);  // with updates pending
+    }
+    learner->end_epoch();
+    during += count.stop();
+  }
+  CHECK(during == 0);
+}
