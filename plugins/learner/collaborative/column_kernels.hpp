@@ -159,15 +159,22 @@ void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delt
   }
 }
 
-/// q_i = sum over the listed columns of xs[c * stride + i] b_c, for i < p (q is overwritten).
+/// q_i = sum over the listed columns of xs[c * stride + i] b_c, for i < p (q is overwritten),
+/// eight i at a time in registers (stride a multiple of 8, the rows i >= p anything finite).
 template <class T>
 void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p, const T* b, T* q) {
-  for (Index i = 0; i < p; ++i) q[i] = T(0);
-  for (Index k = 0; k < n; ++k) {
-    const Index c = cols[k];
-    const T* x_c = xs + c * stride;
-    const T b_c = b[c];
-    for (Index i = 0; i < p; ++i) q[i] = q[i] + x_c[i] * b_c;
+  typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
+  for (Index i0 = 0; i0 < p; i0 += 8) {
+    Eight acc{};
+    for (Index k = 0; k < n; ++k) {
+      const Index c = cols[k];
+      Eight x;
+      std::memcpy(&x, xs + c * stride + i0, sizeof(x));
+      acc = acc + x * b[c];
+    }
+    T lanes[8];
+    std::memcpy(lanes, &acc, sizeof(acc));
+    for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
   }
 }
 

@@ -135,7 +135,7 @@ void EngineT<T>::allocate_buffers(Layer& L) {
   L.column_sq = Vec::Zero(L.units);
   if (deferred_) {
     L.deferred_deltas = Mat::Zero(L.ld, rank_);
-    L.deferred_inputs = Mat::Zero(rank_, L.inputs);
+    L.deferred_inputs = Mat::Zero((rank_ + 7) / 8 * 8, L.inputs);  // rows: pending_dots takes 8 at a time
     L.deferred_dots = Vec::Zero(rank_);
     L.deferred_nonzero.assign(static_cast<std::size_t>(L.inputs), 0);
   }
