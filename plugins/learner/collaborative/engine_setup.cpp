@@ -193,7 +193,7 @@ std::vector<std::int64_t> EngineT<T>::sizes() const {
 
 template <class T>
 void EngineT<T>::save_state(CheckpointWriter& out) {
-  flush();
+  if (!deferred_) flush();  // exact in sequential mode; deferred: the pending updates are saved as they are
   out.put_string("learner", "collaborative");
   out.put_int("state_version", 1);
   out.put_string("precision", sizeof(T) == 4 ? "float" : "double");
@@ -201,8 +201,15 @@ void EngineT<T>::save_state(CheckpointWriter& out) {
   out.put_ints("sizes", sizes());
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const Layer& L = layers_[l];
-    out.put_matrix("W" + std::to_string(l + 1), L.W.topRows(L.units));
-    out.put_matrix("V" + std::to_string(l + 1), L.V);
+    const std::string j = std::to_string(l + 1);
+    out.put_matrix("W" + j, effective_weights(L).topRows(L.units));  // what a warm start or another mode loads
+    out.put_matrix("V" + j, L.V);
+    if (deferred_) {  // resuming update: deferred bit for bit: W_j as stored and its pending updates
+      out.put_matrix("W" + j + "_stored", L.W.topRows(L.units));
+      out.put_int("W" + j + "_pending", L.deferred_count);
+      out.put_matrix("W" + j + "_pending_deltas", L.deferred_deltas.topLeftCorner(L.units, L.deferred_count));
+      out.put_matrix("W" + j + "_pending_inputs", L.deferred_inputs.topRows(L.deferred_count));
+    }
   }
   out.put_matrix("Wn", Wn_);
 }
@@ -231,11 +238,34 @@ void EngineT<T>::load_state(const CheckpointReader& in, StateScope scope) {
   if (precision != own && !(precision == "float" && scope == StateScope::Weights))
     in.fail("written with precision " + precision + ", this collaborative learner uses " + own +
             (scope == StateScope::Everything ? " (resuming needs the same precision)" : ""));
-  flush();  // a pending update of the weights being replaced must not land on the loaded ones
+  // A pending update of the weights being replaced must not land on the loaded ones.
+  if (deferred_)
+    for (Layer& L : layers_) L.deferred_count = 0;
+  else
+    flush();
+  const bool resume_deferred = deferred_ && scope == StateScope::Everything && in.has("W1_stored");
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     Layer& L = layers_[l];
-    in.get_matrix("W" + std::to_string(l + 1), L.W.topRows(L.units));
-    in.get_matrix("V" + std::to_string(l + 1), L.V);
+    const std::string j = std::to_string(l + 1);
+    in.get_matrix("V" + j, L.V);
+    if (!resume_deferred) {
+      in.get_matrix("W" + j, L.W.topRows(L.units));
+      continue;
+    }
+    in.get_matrix("W" + j + "_stored", L.W.topRows(L.units));
+    const std::int64_t pending = in.get_int("W" + j + "_pending");
+    if (pending < 0 || pending > rank_)
+      in.fail("W" + j + " has " + std::to_string(pending) + " pending updates; this collaborative learner keeps "
+              "at most deferred_rank " + std::to_string(rank_));
+    L.deferred_count = static_cast<Index>(pending);
+    in.get_matrix("W" + j + "_pending_deltas", L.deferred_deltas.topLeftCorner(L.units, L.deferred_count));
+    in.get_matrix("W" + j + "_pending_inputs", L.deferred_inputs.topRows(L.deferred_count));
+    if (skip_zero_) {
+      std::fill(L.deferred_nonzero.begin(), L.deferred_nonzero.end(), 0);
+      for (Index i = 0; i < L.deferred_count; ++i)
+        for (Index c = 0; c < L.inputs; ++c)
+          if (L.deferred_inputs(i, c) != T(0)) L.deferred_nonzero[static_cast<std::size_t>(c)] = 1;
+    }
   }
   in.get_matrix("Wn", Wn_);
 }

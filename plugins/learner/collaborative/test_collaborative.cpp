@@ -747,6 +747,11 @@ TEST_CASE("collaborative: a saved state continues training bit for bit", "[learn
                                         {"skip_zero_inputs", true}}, 0, false},
       {"float, straightforward updates", {{"hidden", ints({7})}, {"fuse_updates", false}}, 0, false},
       {"Jacobian heads with the online control error", {{"hidden", ints({8, 5})}}, 2, true},
+      {"float, update deferred, zero-skipping", {{"hidden", ints({9, 6})}, {"update", std::string("deferred")},
+                                                 {"deferred_rank", std::int64_t{5}}, {"skip_zero_inputs", true}}, 0, false},
+      {"double, update deferred, kernels fast", {{"hidden", ints({9, 6})}, {"precision", std::string("double")},
+                                                 {"update", std::string("deferred")}, {"deferred_rank", std::int64_t{3}},
+                                                 {"kernels", std::string("fast")}}, 0, false},
   };
   for (const Case& c : cases) {
     DYNAMIC_SECTION(c.name) {
