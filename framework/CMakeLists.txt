@@ -37,8 +37,22 @@ get_directory_property(COLEARN_DIRECTORY_OPTIONS DIRECTORY ${PROJECT_SOURCE_DIR}
 string(REPLACE ";" " " COLEARN_DIRECTORY_OPTIONS "${COLEARN_DIRECTORY_OPTIONS}")
 string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${COLEARN_BUILD_TYPE_UPPER}} ${COLEARN_DIRECTORY_OPTIONS}"
        COLEARN_FLAGS_TEXT)
+# What -march=native stands for on the build machine: the tuning it implies changes the
+# order of floating-point operations, hence the numbers (docs/RESULTS.md, "Across machines").
+set(COLEARN_TARGET_TEXT "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  separate_arguments(COLEARN_FLAG_LIST UNIX_COMMAND "${COLEARN_FLAGS_TEXT}")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} ${COLEARN_FLAG_LIST} -Q --help=target
+                  OUTPUT_VARIABLE COLEARN_TARGET_HELP ERROR_QUIET RESULT_VARIABLE COLEARN_TARGET_RC)
+  if(COLEARN_TARGET_RC EQUAL 0)
+    string(REGEX MATCH "-march=[ \t]+([^ \t\r\n]+)" _ "${COLEARN_TARGET_HELP}")
+    set(COLEARN_TARGET_TEXT "march=${CMAKE_MATCH_1}")
+    string(REGEX MATCH "-mtune=[ \t]+([^ \t\r\n]+)" _ "${COLEARN_TARGET_HELP}")
+    set(COLEARN_TARGET_TEXT "${COLEARN_TARGET_TEXT} mtune=${CMAKE_MATCH_1}")
+  endif()
+endif()
 set_source_files_properties(src/host/run/files/provenance.cpp PROPERTIES COMPILE_DEFINITIONS
-  "COLEARN_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";COLEARN_CXX_FLAGS=\"${COLEARN_FLAGS_TEXT}\";COLEARN_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
+  "COLEARN_COMPILER=\"${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}\";COLEARN_CXX_FLAGS=\"${COLEARN_FLAGS_TEXT}\";COLEARN_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";COLEARN_TARGET=\"${COLEARN_TARGET_TEXT}\"")
 
 add_executable(colearn src/cli/main.cpp)
 target_link_libraries(colearn PRIVATE colearn_host)

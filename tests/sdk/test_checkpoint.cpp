@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -168,4 +169,20 @@ TEST_CASE("a writer refuses a record name twice") {
   out.put_int("a", 1);
   CHECK_THROWS_WITH(out.put_int("a", 2), Contains("record 'a' written twice"));
   CHECK_THROWS_WITH(out.put_int("", 2), Contains("record name"));
+}
+
+TEST_CASE("a random engine's state continues the same stream", "[checkpoint]") {
+  std::mt19937_64 engine(42);
+  for (int i = 0; i < 1000; ++i) engine();
+  CheckpointWriter out("test");
+  out.put_random_engine("rng", engine);
+  const CheckpointReader in(out.bytes(), "mem");
+  std::mt19937_64 restored(7);
+  in.get_random_engine("rng", restored);
+  for (int i = 0; i < 100; ++i) REQUIRE(restored() == engine());
+  CheckpointWriter bad("test");
+  bad.put_string("rng", "not a state");
+  std::mt19937_64 other;
+  CHECK_THROWS_WITH(CheckpointReader(bad.bytes(), "x").get_random_engine("rng", other),
+                    Contains("x: record 'rng' is not the state of a mt19937_64 engine"));
 }

@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <map>
+#include <random>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -55,6 +56,9 @@ class COLEARN_EXPORT CheckpointWriter {
   /// column-major with its logical rows and columns.
   template <class Derived>
   void put_matrix(const std::string& name, const Eigen::DenseBase<Derived>& matrix);
+  /// A std::mt19937_64's whole state (its standard text form), so that a restored engine
+  /// continues the same stream.
+  void put_random_engine(const std::string& name, const std::mt19937_64& engine);
   /// A record of `rows * cols` elements of `type` at `data`, column-major.
   void put_array(const std::string& name, CheckpointType type, std::uint64_t rows, std::uint64_t cols,
                  const void* data);
@@ -91,6 +95,8 @@ class COLEARN_EXPORT CheckpointReader {
   std::int64_t get_int(const std::string& name) const;
   std::vector<std::int64_t> get_ints(const std::string& name) const;
   double get_real(const std::string& name) const;
+  /// Restores an engine written by put_random_engine().
+  void get_random_engine(const std::string& name, std::mt19937_64& engine) const;
   /// Rows and columns of a matrix record.
   std::pair<std::uint64_t, std::uint64_t> shape(const std::string& name) const;
   /// Reads a matrix record into `matrix` (a matrix or a writable block), whose size must

@@ -146,6 +146,12 @@ void CheckpointWriter::put_real(const std::string& name, double value) {
   put_array(name, CheckpointType::Float64, 1, 1, &value);
 }
 
+void CheckpointWriter::put_random_engine(const std::string& name, const std::mt19937_64& engine) {
+  std::ostringstream text;
+  text << engine;  // the state words and the position, as the standard defines the text form
+  put_string(name, text.str());
+}
+
 void CheckpointWriter::put_array(const std::string& name, CheckpointType type, std::uint64_t rows,
                                  std::uint64_t cols, const void* data) {
   std::uint64_t size = 0;
@@ -280,6 +286,14 @@ std::vector<std::int64_t> CheckpointReader::get_ints(const std::string& name) co
   std::vector<std::int64_t> values(static_cast<std::size_t>(r.rows));
   get_array(name, CheckpointType::Int64, r.rows, 1, values.data());
   return values;
+}
+
+void CheckpointReader::get_random_engine(const std::string& name, std::mt19937_64& engine) const {
+  std::istringstream text(get_string(name));
+  std::mt19937_64 restored;
+  text >> restored;
+  if (text.fail()) fail(fmt::format("record '{}' is not the state of a mt19937_64 engine", name));
+  engine = restored;
 }
 
 double CheckpointReader::get_real(const std::string& name) const {

@@ -46,12 +46,13 @@ std::map<std::string, double> number_map(const nlohmann::json& j, const char* ke
   return out;
 }
 
-void flatten(const config::Node& node, const std::string& prefix, std::map<std::string, std::string>& out) {
+void flatten(const config::Node& node, const std::string& prefix, ReportRun& run) {
   if (node.is_map() && !node.entries.empty()) {
-    for (const auto& [key, value] : node.entries) flatten(value, prefix.empty() ? key : prefix + "." + key, out);
+    if (!prefix.empty()) run.config_maps[prefix] = config::flow_text(node);
+    for (const auto& [key, value] : node.entries) flatten(value, prefix.empty() ? key : prefix + "." + key, run);
     return;
   }
-  if (!prefix.empty()) out[prefix] = node.is_scalar() ? node.scalar : config::flow_text(node);
+  if (!prefix.empty()) run.config[prefix] = node.is_scalar() ? node.scalar : config::flow_text(node);
 }
 
 /// The plugins of the default search path, for filling the defaults of configs written
@@ -85,10 +86,17 @@ ReportRun read_run(const fs::path& folder) {
   ReportRun run;
   run.path = folder.string();
   run.folder = folder.filename().string();
+  run.short_name = run.folder;
+  std::error_code exists_ec;
+  const std::size_t dash = run.folder.find('-');
+  if (fs::exists(folder.parent_path() / "manifest.json", exists_ec) && dash != std::string::npos && dash > 0 &&
+      std::all_of(run.folder.begin(), run.folder.begin() + static_cast<std::ptrdiff_t>(dash),
+                  [](char c) { return c >= '0' && c <= '9'; }))
+    run.short_name = run.folder.substr(0, dash);
   std::error_code ec;
   if (fs::exists(folder / "config.yaml", ec)) {
     try {
-      flatten(resolved_run_config(folder / "config.yaml"), "", run.config);
+      flatten(resolved_run_config(folder / "config.yaml"), "", run);
     } catch (const Error&) {
       // A config.yaml that does not parse leaves the run's keys unknown; its metrics still count.
     }
@@ -143,21 +151,45 @@ std::vector<std::string> differing_keys(const std::vector<ReportRun>& runs) {
       if (key == prefix || key.rfind(std::string(prefix) + ".", 0) == 0) return true;
     return false;
   };
+  // A key that is a leaf in one run and a map in another is shown whole: its sub-keys go.
+  std::set<std::string> whole;
+  for (const ReportRun& r : runs)
+    for (const auto& entry : r.config)
+      for (const ReportRun& other : runs)
+        if (other.config_maps.count(entry.first)) whole.insert(entry.first);
+  const auto inside_whole = [&](const std::string& key) {
+    for (const std::string& w : whole)
+      if (key.size() > w.size() && key.compare(0, w.size(), w) == 0 && key[w.size()] == '.') return true;
+    return false;
+  };
   std::vector<std::string> keys;
   std::set<std::string> seen;
   for (const ReportRun& r : runs)
-    for (const auto& [key, _] : r.config)
-      if (!ignored(key) && seen.insert(key).second) keys.push_back(key);
+    for (const auto& entry : r.config) {
+      const std::string& key = entry.first;
+      if (ignored(key)) continue;
+      std::string shown = key;
+      for (const std::string& w : whole)
+        if (key == w || (key.size() > w.size() && key.compare(0, w.size(), w) == 0 && key[w.size()] == '.')) shown = w;
+      if (seen.insert(shown).second) keys.push_back(shown);
+    }
   std::vector<std::string> differing;
   for (const std::string& key : keys) {
+    if (inside_whole(key)) continue;
     std::set<std::string> values;
     for (const ReportRun& r : runs) {
-      const auto it = r.config.find(key);
-      values.insert(it == r.config.end() ? std::string("\x01missing") : it->second);
+      const std::string v = config_value(r, key);
+      values.insert(v.empty() && !r.config.count(key) && !r.config_maps.count(key) ? std::string("\x01missing") : v);
     }
     if (values.size() > 1) differing.push_back(key);
   }
   return differing;
+}
+
+std::string config_value(const ReportRun& run, const std::string& key) {
+  if (const auto leaf = run.config.find(key); leaf != run.config.end()) return leaf->second;
+  if (const auto map = run.config_maps.find(key); map != run.config_maps.end()) return map->second;
+  return "";
 }
 
 namespace {
@@ -561,14 +593,14 @@ std::string runs_report(const std::vector<ReportRun>& runs, const ReportOptions&
   table.header.insert(table.header.end(), metrics.begin(), metrics.end());
   for (const ReportRun& r : runs) {
     const EpochTable epochs = need_epochs ? read_epochs(r.path) : EpochTable{};
-    std::vector<std::string> row{r.folder, r.status};
+    std::vector<std::string> row{options.format == "md" ? r.short_name : r.folder, r.status};
     std::vector<double> numbers(2, std::numeric_limits<double>::quiet_NaN());
     for (const std::string& k : keys) {
-      const auto it = r.config.find(k);
-      row.push_back(it == r.config.end() ? "" : it->second);
+      const std::string value = config_value(r, k);
+      row.push_back(value);
       char* end = nullptr;
-      const double v = it == r.config.end() ? NAN : std::strtod(it->second.c_str(), &end);
-      numbers.push_back(it != r.config.end() && !it->second.empty() && *end == '\0' ? v : NAN);
+      const double v = std::strtod(value.c_str(), &end);
+      numbers.push_back(!value.empty() && *end == '\0' ? v : NAN);
     }
     for (const std::string& m : metrics) {
       const double v = metric_value(r, m, at, epochs);

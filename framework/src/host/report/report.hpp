@@ -26,12 +26,16 @@ struct ReportOptions {
 struct ReportRun {
   std::string path;    // the folder as found
   std::string folder;  // its last component
+  /// A sweep point's number ("003" of "003-learner.params.l0=0.01-seed=2"), the folder
+  /// name otherwise: the Markdown table's run column (the values are in the key columns).
+  std::string short_name;
   std::string experiment;
   std::string status;  // summary.json's status; "killed" when the process is gone (run_state.hpp)
   std::string message;
   std::map<std::string, double> finals, best;
   std::vector<std::string> headline;           // summary.json "headline"
   std::map<std::string, std::string> config;   // config.yaml flattened: dotted key -> one-line value
+  std::map<std::string, std::string> config_maps;  // dotted key of each map in it -> the map on one line
 };
 
 /// The runs under `paths` (a sweep folder stands for its run folders, in name order).
@@ -40,7 +44,11 @@ std::vector<ReportRun> collect_report_runs(const std::vector<std::string>& paths
 
 /// The config keys whose values differ between `runs` (a key missing in some run counts
 /// as differing), in first-seen order; machine-specific keys (output, data_dir,
-/// plugin_path) and description are left out.
+/// plugin_path) and description are left out. A key that is a value in some runs and a
+/// map in others (`hidden_activation: sigmoid` against `{name: leaky_relu, slope: 0.01}`)
+/// is one key, its map shown on one line (config_value()).
+/// The value of a (differing) key in a run: its leaf value, or its map on one line.
+std::string config_value(const ReportRun& run, const std::string& key);
 std::vector<std::string> differing_keys(const std::vector<ReportRun>& runs);
 
 /// The report text. Throws colearn::Error naming the path for a folder that is neither a

@@ -213,7 +213,10 @@ nlohmann::json build_provenance() {
                   {"build_id", executable_build_id()},
                   {"source_commit", COLEARN_SOURCE_COMMIT},
                   {"source_dirty", COLEARN_SOURCE_DIRTY != 0}};
-  j["compiler"] = {{"id", COLEARN_COMPILER}, {"flags", COLEARN_CXX_FLAGS}, {"build_type", COLEARN_BUILD_TYPE}};
+  j["compiler"] = {{"id", COLEARN_COMPILER},
+                   {"flags", COLEARN_CXX_FLAGS},
+                   {"target", COLEARN_TARGET},  // what -march/-mtune resolved to ("march=znver3 mtune=znver3")
+                   {"build_type", COLEARN_BUILD_TYPE}};
   // The vector instructions Eigen was compiled for: they fix the order of its reductions.
   j["eigen_simd"] = Eigen::SimdInstructionSetsInUse();
   j["cpu"] = {{"model", cpu_model()}};

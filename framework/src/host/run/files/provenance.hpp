@@ -16,7 +16,8 @@ namespace colearn::host::run {
 nlohmann::json experiment_repository(const std::string& file);
 
 /// {colearn: {version, build_id, source_commit, source_dirty}, compiler: {id, flags,
-/// build_type}, eigen_simd, cpu: {model}} of this process.
+/// target (the -march and -mtune GCC resolved them to), build_type}, eigen_simd,
+/// cpu: {model}} of this process.
 nlohmann::json build_provenance();
 
 /// The GNU build-id of the running executable (hex), "" if it has none.
