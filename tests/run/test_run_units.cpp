@@ -13,13 +13,16 @@
 #include <unistd.h>
 
 #include "colearn/error.hpp"
+#include "colearn/random.hpp"
 #include "host/run/files/metrics_table.hpp"
-#include "host/run/training/random.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "test_plugins.hpp"
 
 namespace fs = std::filesystem;
 using namespace colearn::host::run;
+using colearn::bounded_draw;
+using colearn::mix_seed;
+using colearn::shuffle_in_place;
 
 namespace {
 std::string read_file(const std::string& path) {

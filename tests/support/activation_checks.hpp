@@ -15,13 +15,13 @@
 
 #include "colearn/activation.hpp"
 #include "colearn/error.hpp"
+#include "colearn/random.hpp"
 #include "finite_difference.hpp"
 
 namespace colearn::test {
 
 /// Uniform in [0, 1) from the top 53 bits of one mt19937_64 draw: the same numbers on
 /// every standard library (std::uniform_real_distribution is not specified bit for bit).
-inline double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 /// n points uniform in [lo, hi) from `seed`, each at least `avoid_radius` away from 0
 /// (keeps central differences off a kink at 0).

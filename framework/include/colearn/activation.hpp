@@ -32,6 +32,9 @@ class COLEARN_EXPORT Activation {
   /// tanh 1, identity 1, leaky ReLU max(1, slope)). Used by the gain rule (SPEC.md section 3).
   virtual double slope_bound() const = 0;
 
+  /// The plugin's registered name ("leaky_relu"), as YAML files and summary.json name it.
+  virtual std::string name() const = 0;
+
   /// Short name with parameters, e.g. "leaky_relu(slope=0.01)", for logs and plots.
   virtual std::string describe() const = 0;
 };

@@ -15,6 +15,7 @@
 //         ds.array() = (S(1) + z.array().abs()).square().inverse();
 //       }
 //       double slope_bound() const override { return 1.0; }
+//       std::string name() const override { return "softsign"; }
 //       std::string describe() const override { return "softsign"; }
 //     };
 #pragma once

@@ -22,6 +22,7 @@ class Identity final : public colearn::ElementwiseActivation<Identity> {
     ds.setOnes();
   }
   double slope_bound() const override { return 1.0; }
+  std::string name() const override { return "identity"; }
   std::string describe() const override { return "identity"; }
 };
 

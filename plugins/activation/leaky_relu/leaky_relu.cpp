@@ -33,6 +33,7 @@ class LeakyRelu final : public colearn::ElementwiseActivation<LeakyRelu> {
   }
   /// sup |sigma'| = max(1, slope); with slope in [0, 1) that is 1.
   double slope_bound() const override { return slope_ > 1.0 ? slope_ : 1.0; }
+  std::string name() const override { return "leaky_relu"; }
   std::string describe() const override { return fmt::format("leaky_relu(slope={})", slope_); }
 
  private:

@@ -29,6 +29,7 @@ class Sigmoid final : public colearn::ElementwiseActivation<Sigmoid> {
   }
   /// max s(1-s) = 1/4 at z = 0.
   double slope_bound() const override { return 0.25; }
+  std::string name() const override { return "sigmoid"; }
   std::string describe() const override { return "sigmoid"; }
 };
 

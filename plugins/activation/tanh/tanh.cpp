@@ -22,6 +22,7 @@ class Tanh final : public colearn::ElementwiseActivation<Tanh> {
   }
   /// max (1 - tanh^2) = 1 at z = 0.
   double slope_bound() const override { return 1.0; }
+  std::string name() const override { return "tanh"; }
   std::string describe() const override { return "tanh"; }
 };
 

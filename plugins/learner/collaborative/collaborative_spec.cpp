@@ -11,14 +11,20 @@ namespace colearn::collaborative {
 
 using Eigen::Index;
 
-const char* to_string(GainNorm norm) {
-  switch (norm) {
-    case GainNorm::Spectral: return "spectral";
-    case GainNorm::Frobenius: return "frobenius";
-    case GainNorm::Off: return "off";
-  }
-  return "?";
+const EnumNames<GainNorm>& gain_norm_names() {
+  static const EnumNames<GainNorm> names{
+      {"spectral", GainNorm::Spectral}, {"frobenius", GainNorm::Frobenius}, {"off", GainNorm::Off}};
+  return names;
 }
+
+const char* to_string(GainNorm norm) { return gain_norm_names().name(norm); }
+
+namespace {
+const EnumNames<bool>& double_precision_names() {
+  static const EnumNames<bool> names{{"float", false}, {"double", true}};
+  return names;
+}
+}  // namespace
 
 ParamSpecs collaborative_param_specs() {
   ParamSpecs s;
@@ -35,11 +41,12 @@ ParamSpecs collaborative_param_specs() {
   s.push_back(ParamSpec::string("init", "glorot_sigmoid",
                                 "W_j init: glorot_sigmoid U(+-4 sqrt(6/(in+out))), glorot U(+-sqrt(6/(in+out))), "
                                 "uniform_fan_in U(-1,1)/sqrt(in)")
-                  .one_of({"glorot_sigmoid", "glorot", "uniform_fan_in"}));
+                  .one_of(weight_init_names().names()));
   s.push_back(ParamSpec::real_list("init_scale", {},
                                    "per hidden layer factor on the W_j init limit (empty: 1; one value: all)")
                   .min(0.0, true));
-  s.push_back(ParamSpec::string("precision", "float", "arithmetic of weights and buffers").one_of({"float", "double"}));
+  s.push_back(ParamSpec::string("precision", "float", "arithmetic of weights and buffers")
+                  .one_of(double_precision_names().names()));
   s.push_back(ParamSpec::boolean("skip_zero_inputs", false,
                                  "skip W_j columns whose input is exactly 0 (exact; MNIST: ~80% of pixels)"));
   s.push_back(ParamSpec::boolean("fuse_updates", true,
@@ -66,7 +73,7 @@ ParamSpecs collaborative_param_specs() {
                     .max(1.0, true));
     s.push_back(ParamSpec::string(prefix + "norm", "spectral",
                                   "norm of V_j S_j in d_j: spectral (tight), frobenius (looser), off (l = l0)")
-                    .one_of({"spectral", "frobenius", "off"}));
+                    .one_of(gain_norm_names().names()));
     s.push_back(ParamSpec::real(prefix + "alpha", alpha_default, "alpha_j of law (14); 0 freezes W_j").min(0.0));
     s.push_back(ParamSpec::real(prefix + "alpha_v", 1.0, "alpha_j^> of law (15), the heads V_j").min(0.0));
     s.push_back(ParamSpec::real(prefix + "alpha_n", 1.0, "alpha_n of law (16), the collaborative layer").min(0.0));
@@ -128,16 +135,13 @@ CollaborativeSpec spec_from_params(const Params& params) {
       throw ConfigError(name, "an activation with a finite positive slope bound (f_phiM), got " + std::to_string(f));
   }
   spec.bias = params.get_bool("bias");
-  const std::string& init = params.get_string("init");
-  spec.init = init == "glorot" ? InitScheme::Glorot
-              : init == "uniform_fan_in" ? InitScheme::UniformFanIn
-                                         : InitScheme::GlorotSigmoid;
+  spec.init = weight_init_names().get(params, "init");
   const auto& scale = params.get_real_list("init_scale");
   if (!scale.empty() && scale.size() != 1 && scale.size() != m)
     throw ConfigError("init_scale", "no value, one value, or one per hidden layer (" + std::to_string(m) + "), got " +
                                         std::to_string(scale.size()));
   for (std::size_t l = 0; l < m; ++l) spec.init_scale.push_back(scale.empty() ? 1.0 : scale[scale.size() == 1 ? 0 : l]);
-  spec.use_double = params.get_string("precision") == "double";
+  spec.use_double = double_precision_names().get(params, "precision");
   spec.skip_zero_inputs = params.get_bool("skip_zero_inputs");
   spec.fuse_updates = params.get_bool("fuse_updates");
   spec.fast_kernels = params.get_string("kernels") == "fast";
@@ -148,8 +152,7 @@ CollaborativeSpec spec_from_params(const Params& params) {
     PhaseGains& g = spec.phases[static_cast<std::size_t>(p)];
     g.l0 = params.get_real(prefix + "l0");
     g.kappa = params.get_real(prefix + "kappa");
-    const std::string& norm = params.get_string(prefix + "norm");
-    g.norm = norm == "frobenius" ? GainNorm::Frobenius : norm == "off" ? GainNorm::Off : GainNorm::Spectral;
+    g.norm = gain_norm_names().get(params, prefix + "norm");
     g.alpha = params.get_real(prefix + "alpha");
     g.alpha_v = params.get_real(prefix + "alpha_v");
     g.alpha_n = params.get_real(prefix + "alpha_n");

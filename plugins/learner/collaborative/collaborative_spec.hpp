@@ -9,8 +9,10 @@
 #include <Eigen/Core>
 
 #include "colearn/activation.hpp"
+#include "colearn/enum_names.hpp"
 #include "colearn/learner.hpp"
 #include "colearn/params.hpp"
+#include "colearn/weight_init.hpp"
 
 namespace colearn::collaborative {
 
@@ -20,13 +22,12 @@ enum class GainNorm {
   Frobenius,  // ||V_j S_j||_F (valid, looser: smaller gains)
   Off,        // gain not bounded at all: l = l0 (the margin still reports the true condition)
 };
+/// The YAML names "spectral", "frobenius", "off"; parsing refuses any other text.
+const EnumNames<GainNorm>& gain_norm_names();
 const char* to_string(GainNorm norm);
 
-enum class InitScheme {
-  GlorotSigmoid,  // U(+-4 sqrt(6 / (fan_in + fan_out)))
-  Glorot,         // U(+-sqrt(6 / (fan_in + fan_out)))
-  UniformFanIn,   // U(-1, 1) / sqrt(fan_in)
-};
+/// W_j's initial U(-limit, limit) (colearn/weight_init.hpp).
+using InitScheme = WeightInit;
 
 /// The gain settings of one phase (pretrain, finetune or online).
 struct PhaseGains {

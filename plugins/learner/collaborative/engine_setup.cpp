@@ -13,31 +13,13 @@ namespace colearn::collaborative {
 
 namespace {
 
-/// Uniform in [-limit, limit) from the top 53 bits of one mt19937_64 draw: the same
-/// numbers on every standard library (std::uniform_real_distribution is not).
-double uniform_symmetric(std::mt19937_64& rng, double limit) {
-  const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
-  return limit * (2.0 * u - 1.0);
-}
-
-/// Half-width of W_j's initial U(-limit, limit) for `fan_in` inputs (units, not the bias).
-double init_limit(InitScheme scheme, Index fan_in, Index units) {
-  const double fan_sum = static_cast<double>(fan_in + units);
-  switch (scheme) {
-    case InitScheme::GlorotSigmoid: return 4.0 * std::sqrt(6.0 / fan_sum);
-    case InitScheme::Glorot: return std::sqrt(6.0 / fan_sum);
-    case InitScheme::UniformFanIn: return 1.0 / std::sqrt(static_cast<double>(fan_in));
-  }
-  return 0.0;
-}
-
 /// U(-1, 1) / sqrt(fan_in) in column-major order: nn.Linear's default, for V_j and W_n.
 template <class M>
 void fill_uniform_fan_in(M& matrix, Index fan_in, std::mt19937_64& rng) {
   const double limit = 1.0 / std::sqrt(static_cast<double>(fan_in));
   for (Index c = 0; c < matrix.cols(); ++c)
     for (Index i = 0; i < matrix.rows(); ++i)
-      matrix(i, c) = static_cast<typename M::Scalar>(uniform_symmetric(rng, limit));
+      matrix(i, c) = static_cast<typename M::Scalar>(uniform_weight(rng, limit));
 }
 
 template <class M>
@@ -79,9 +61,9 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
     L.ld = (L.units + kRowPad - 1) / kRowPad * kRowPad;
     L.sigma = spec.hidden_activations[static_cast<std::size_t>(l)].get();
     L.W = Mat::Zero(L.ld, L.inputs);
-    const double limit = init_limit(spec.init, fan_in, L.units) * spec.init_scale[static_cast<std::size_t>(l)];
+    const double limit = weight_init_limit(spec.init, fan_in, L.units) * spec.init_scale[static_cast<std::size_t>(l)];
     for (Index c = 0; c < L.inputs; ++c)
-      for (Index i = 0; i < L.units; ++i) L.W(i, c) = static_cast<T>(uniform_symmetric(rng, limit));
+      for (Index i = 0; i < L.units; ++i) L.W(i, c) = static_cast<T>(uniform_weight(rng, limit));
     fan_in = L.units;
   }
   // Heads and the collaborative layer learn from the first step: nn.Linear's default.

@@ -13,6 +13,7 @@
 #include <catch2/catch.hpp>
 
 #include "colearn/checkpoint.hpp"
+#include "colearn/random.hpp"
 #include "collaborative_learner.hpp"
 #include "gain_rule.hpp"
 #include "test_plugins.hpp"
@@ -27,7 +28,6 @@ using Eigen::VectorXd;
 
 namespace {
 
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 VectorXd random_vector(Index n, std::mt19937_64& rng, double lo = -1.0, double hi = 1.0) {
   VectorXd v(n);

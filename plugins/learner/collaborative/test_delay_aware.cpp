@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <catch2/catch.hpp>
 
+#include "colearn/random.hpp"
 #include "collaborative_learner.hpp"
 #include "gain_rule.hpp"
 #include "test_plugins.hpp"
@@ -215,7 +216,7 @@ TEST_CASE("delay-aware: with d = 0 the option gives exactly the paper's numbers"
     std::mt19937_64 rng(4);
     auto draw = [&](Index n) {
       VectorXd v(n);
-      for (Index i = 0; i < n; ++i) v(i) = static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5;
+      for (Index i = 0; i < n; ++i) v(i) = colearn::uniform01(rng) - 0.5;
       return v;
     };
     for (int k = 0; k < 200; ++k) {

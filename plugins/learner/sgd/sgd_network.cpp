@@ -20,20 +20,6 @@
 namespace colearn::sgd {
 namespace {
 
-/// Uniform in [0, 1) from the top 53 bits of one 64-bit draw: the same numbers on every
-/// platform, unlike std::uniform_real_distribution whose algorithm the standard leaves open.
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-/// Half-width r of the initial U(-r, r) weights of a (fan_out x fan_in) layer.
-double init_radius(Init init, Eigen::Index fan_in, Eigen::Index fan_out) {
-  switch (init) {
-    case Init::GlorotSigmoid: return 4.0 * std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));
-    case Init::Glorot: return std::sqrt(6.0 / static_cast<double>(fan_in + fan_out));
-    case Init::UniformFanIn: return 1.0 / std::sqrt(static_cast<double>(fan_in));
-  }
-  return 0.0;
-}
-
 /// Stable binary cross-entropy of a logistic output from its pre-activation z:
 /// -y log s(z) - (1-y) log(1 - s(z)) = softplus(z) - y z, softplus(z) = max(z,0) + log1p(e^-|z|).
 double cross_entropy_from_logit(double z, double y) {
@@ -110,15 +96,14 @@ DenseNetwork<Scalar>::DenseNetwork(const SgdSpec& spec, const ProblemShape& shap
     layer.weight.resize(fan_out, fan_in);
     // Drawn row by row (row i = unit i's incoming weights), then the bias: a documented
     // order, independent of the storage order.
-    const double radius = init_radius(spec.init, fan_in, fan_out);
+    const double radius = weight_init_limit(spec.init, fan_in, fan_out);
     for (Eigen::Index i = 0; i < fan_out; ++i)
-      for (Eigen::Index j = 0; j < fan_in; ++j)
-        layer.weight(i, j) = static_cast<Scalar>(radius * (2.0 * uniform01(rng) - 1.0));
+      for (Eigen::Index j = 0; j < fan_in; ++j) layer.weight(i, j) = static_cast<Scalar>(uniform_weight(rng, radius));
     if (spec.bias) {
       layer.bias.setZero(fan_out);
       if (spec.init == Init::UniformFanIn)
         for (Eigen::Index i = 0; i < fan_out; ++i)
-          layer.bias(i) = static_cast<Scalar>(radius * (2.0 * uniform01(rng) - 1.0));
+          layer.bias(i) = static_cast<Scalar>(uniform_weight(rng, radius));
     }
     layer.pre_activation.setZero(fan_out);
     layer.activation.setZero(fan_out);

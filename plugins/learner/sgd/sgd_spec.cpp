@@ -5,18 +5,18 @@
 
 namespace colearn::sgd {
 
-const char* to_string(Loss loss) { return loss == Loss::CrossEntropy ? "cross_entropy" : "squared_error"; }
-
-const char* to_string(Init init) {
-  switch (init) {
-    case Init::GlorotSigmoid: return "glorot_sigmoid";
-    case Init::Glorot: return "glorot";
-    case Init::UniformFanIn: return "uniform_fan_in";
-  }
-  return "?";
+const EnumNames<Loss>& loss_names() {
+  static const EnumNames<Loss> names{{"cross_entropy", Loss::CrossEntropy}, {"squared_error", Loss::SquaredError}};
+  return names;
 }
 
-const char* to_string(Precision precision) { return precision == Precision::Float ? "float" : "double"; }
+const EnumNames<Precision>& precision_names() {
+  static const EnumNames<Precision> names{{"float", Precision::Float}, {"double", Precision::Double}};
+  return names;
+}
+
+const char* to_string(Loss loss) { return loss_names().name(loss); }
+const char* to_string(Precision precision) { return precision_names().name(precision); }
 
 ParamSpecs sgd_param_specs() {
   return {
@@ -29,7 +29,7 @@ ParamSpecs sgd_param_specs() {
       ParamSpec::string("loss", "cross_entropy",
                         "cross_entropy (sigmoid outputs, binary cross-entropy summed over outputs, delta yhat - y) "
                         "or squared_error (0.5 ||yhat - y||^2, delta (yhat - y) phi'(z))")
-          .one_of({"cross_entropy", "squared_error"}),
+          .one_of(loss_names().names()),
       ParamSpec::real("learning_rate", 0.1, "step size of w <- w - learning_rate * gradient").min(0.0, true),
       ParamSpec::integer("batch_size", 1,
                          "samples per update: 1 updates after every sample; B > 1 averages the gradient of B "
@@ -39,22 +39,14 @@ ParamSpecs sgd_param_specs() {
       ParamSpec::string("init", "uniform_fan_in",
                         "weight initialisation: uniform_fan_in U(-1,1)/sqrt(fan_in) as PyTorch nn.Linear; "
                         "glorot U(+-sqrt(6/(fan_in+fan_out))); glorot_sigmoid 4x that")
-          .one_of({"uniform_fan_in", "glorot", "glorot_sigmoid"}),
-      ParamSpec::string("precision", "float", "arithmetic of weights and buffers").one_of({"float", "double"}),
+          .one_of(weight_init_names().names()),
+      ParamSpec::string("precision", "float", "arithmetic of weights and buffers").one_of(precision_names().names()),
       ParamSpec::real("momentum", 0.0, "heavy-ball momentum mu: v <- mu v + g, w <- w - learning_rate v")
           .min(0.0)
           .max(1.0, true),
       ParamSpec::real("weight_decay", 0.0, "L2 penalty: g <- g + weight_decay w (weights and biases)").min(0.0),
   };
 }
-
-namespace {
-/// "leaky_relu(slope=0.1)" -> "leaky_relu".
-std::string plugin_name(const Activation& activation) {
-  std::string text = activation.describe();
-  return text.substr(0, text.find('('));
-}
-}  // namespace
 
 SgdSpec SgdSpec::from_params(const Params& params) {
   SgdSpec spec;
@@ -79,8 +71,8 @@ SgdSpec SgdSpec::from_params(const Params& params) {
   spec.output_activation = params.get_activation("output_activation");
   if (!spec.output_activation) throw ConfigError("output_activation", "an activation plugin (got none)");
 
-  spec.loss = params.get_string("loss") == "cross_entropy" ? Loss::CrossEntropy : Loss::SquaredError;
-  if (spec.loss == Loss::CrossEntropy && plugin_name(*spec.output_activation) != "sigmoid") {
+  spec.loss = loss_names().get(params, "loss");
+  if (spec.loss == Loss::CrossEntropy && spec.output_activation->name() != "sigmoid") {
     // The delta yhat - y is the cross-entropy gradient only for logistic outputs.
     throw ConfigError("loss", fmt::format("output_activation sigmoid for loss cross_entropy (got '{}'); use "
                                           "loss: squared_error with other output activations",
@@ -93,9 +85,8 @@ SgdSpec SgdSpec::from_params(const Params& params) {
   if (spec.batch_size < 1) throw ConfigError("batch_size", "an integer >= 1");
   spec.bias = params.get_bool("bias");
 
-  const std::string& init = params.get_string("init");
-  spec.init = init == "glorot_sigmoid" ? Init::GlorotSigmoid : init == "glorot" ? Init::Glorot : Init::UniformFanIn;
-  spec.precision = params.get_string("precision") == "double" ? Precision::Double : Precision::Float;
+  spec.init = weight_init_names().get(params, "init");
+  spec.precision = precision_names().get(params, "precision");
 
   spec.momentum = params.get_real("momentum");
   if (!(spec.momentum >= 0.0 && spec.momentum < 1.0)) throw ConfigError("momentum", "a number in [0, 1)");

@@ -9,7 +9,9 @@
 
 #include <Eigen/Core>
 
+#include "colearn/enum_names.hpp"
 #include "colearn/params.hpp"
+#include "colearn/weight_init.hpp"
 
 namespace colearn::sgd {
 
@@ -22,17 +24,17 @@ enum class Loss {
   SquaredError,
 };
 
-/// How the weights are drawn at setup (biases: see README.md).
-enum class Init {
-  GlorotSigmoid,  // U(-r, r), r = 4 sqrt(6 / (fan_in + fan_out)); biases 0
-  Glorot,         // U(-r, r), r = sqrt(6 / (fan_in + fan_out)); biases 0
-  UniformFanIn,   // U(-r, r), r = 1 / sqrt(fan_in) for weights and biases (PyTorch nn.Linear)
-};
+/// How the weights are drawn at setup: U(-r, r) with r from colearn/weight_init.hpp;
+/// uniform_fan_in draws the biases the same way (PyTorch nn.Linear), the Glorot schemes
+/// set them to 0 (README.md).
+using Init = WeightInit;
 
 enum class Precision { Float, Double };
 
+/// The YAML names ("cross_entropy", "float", ...); parsing refuses any other text.
+const EnumNames<Loss>& loss_names();
+const EnumNames<Precision>& precision_names();
 const char* to_string(Loss loss);
-const char* to_string(Init init);
 const char* to_string(Precision precision);
 
 struct SgdSpec {

@@ -17,6 +17,7 @@
 
 #include "colearn/checkpoint.hpp"
 #include "colearn/learner.hpp"
+#include "colearn/random.hpp"
 #include "finite_difference.hpp"
 #include "allocation_counter.hpp"  // counts every malloc of the process, the plugin's included
 #include "test_plugins.hpp"
@@ -204,7 +205,7 @@ VectorXd reference_gradient(const SavedNet& net, const VectorXd& x, const Vector
 /// Deterministic test inputs: uniform in [-1, 1) from a seeded mt19937_64.
 VectorXd random_vector(Index n, std::mt19937_64& rng) {
   VectorXd v(n);
-  for (Index i = 0; i < n; ++i) v(i) = 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0;
+  for (Index i = 0; i < n; ++i) v(i) = colearn::uniform_symmetric(rng);
   return v;
 }
 

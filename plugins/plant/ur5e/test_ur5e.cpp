@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "colearn/random.hpp"
 #include "finite_difference.hpp"
 #include "test_plugins.hpp"
 #include "ur5e_kinematics.hpp"
@@ -61,7 +62,7 @@ TEST_CASE("ur5e: Jacobian matches central differences of FK at several poses", "
   std::mt19937_64 engine(7);
   for (int pose = 0; pose < 8; ++pose) {
     Eigen::VectorXd q(6);
-    for (int i = 0; i < 6; ++i) q(i) = -3.0 + 6.0 * static_cast<double>(engine() >> 11) * 0x1.0p-53;
+    for (int i = 0; i < 6; ++i) q(i) = -3.0 + 6.0 * colearn::uniform01(engine);
     Eigen::VectorXd x(3);
     Eigen::MatrixXd jacobian(3, 6);
     plant->kinematics(q, x, jacobian);

@@ -13,6 +13,7 @@
 #include "colearn/error.hpp"
 #include "colearn/plant.hpp"
 #include "colearn/plugin.hpp"
+#include "colearn/random.hpp"
 #include "ur5e_kinematics.hpp"
 
 namespace colearn::ur5e {
@@ -53,35 +54,6 @@ ParamSpecs ur5e_params() {
           .one_of({"difference", "jacobian"}),
   };
 }
-
-/// A portable standard normal draw: Box-Muller on two 53-bit uniforms from mt19937_64
-/// (std::normal_distribution differs between standard libraries). The second value of
-/// each pair is kept for the next call.
-class NormalDraw {
- public:
-  void seed(std::uint64_t s) {
-    engine_.seed(s);
-    has_spare_ = false;
-  }
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - unit();  // (0, 1]: log is finite
-    const double u2 = unit();
-    const double radius = std::sqrt(-2.0 * std::log(u1));
-    spare_ = radius * std::sin(kTwoPi * u2);
-    has_spare_ = true;
-    return radius * std::cos(kTwoPi * u2);
-  }
-
- private:
-  double unit() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 class Ur5ePlant final : public Plant {
  public:
@@ -266,7 +238,7 @@ class Ur5ePlant final : public Plant {
   PositionJacobian full_jacobian_;
   Eigen::VectorXd q_noise_;       // r: noise of the current measurement
   Eigen::Vector3d x_dot_noise_;
-  NormalDraw noise_;
+  NormalDraw noise_;  // colearn/random.hpp: portable Box-Muller
 };
 
 }  // namespace

@@ -22,6 +22,7 @@ class Softsign final : public colearn::Activation {
                   Eigen::Ref<Eigen::VectorXd> ds) const override;
   /// sup |softsign'| = 1, at z = 0.
   double slope_bound() const override { return 1.0; }
+  std::string name() const override { return "softsign"; }
   std::string describe() const override { return "softsign"; }
 };
 

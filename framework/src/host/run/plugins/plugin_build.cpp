@@ -22,15 +22,9 @@ ResolvedPlugin resolve_plugin(const config::PluginChoice& choice, PluginKind kin
 }
 
 namespace {
-// "leaky_relu(slope=0.1)" -> "leaky_relu": Activation::describe() starts with the name.
-std::string activation_name(const Activation& activation) {
-  const std::string text = activation.describe();
-  return text.substr(0, text.find('('));
-}
-
 void record_activation(const ActivationPtr& activation, const PluginRegistry& registry, RunSummary& summary) {
   if (!activation) return;
-  const std::string name = activation_name(*activation);
+  const std::string name = activation->name();
   if (const PluginRecord* record = registry.find(PluginKind::Activation, name))
     summary.plugins_used["activation:" + name] = record;
 }

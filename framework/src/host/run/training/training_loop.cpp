@@ -15,7 +15,7 @@
 #include "host/config/node.hpp"
 #include "host/run/training/evaluation.hpp"
 #include "host/run/plugins/plugin_build.hpp"
-#include "host/run/training/random.hpp"
+#include "colearn/random.hpp"
 
 namespace colearn::host::run {
 

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 
 #include "host/tasks/control/tracking.hpp"
-#include "host/run/training/random.hpp"
+#include "colearn/random.hpp"
 
 namespace colearn::host::control {
 
@@ -20,14 +20,14 @@ std::vector<std::string> robot_log_columns(Eigen::Index joints) {
 
 SmoothPerturbation::SmoothPerturbation(Eigen::Index joints, double sigma, double time_constant, double dt,
                                        std::uint64_t seed)
-    : engine_(run::mix_seed(seed)), value_(Eigen::VectorXd::Zero(joints)) {
+    : engine_(mix_seed(seed)), value_(Eigen::VectorXd::Zero(joints)) {
   keep_ = std::exp(-dt / time_constant);
   scale_ = std::sqrt(1.0 - keep_ * keep_) * std::sqrt(3.0) * sigma;
 }
 
 void SmoothPerturbation::advance() {
   for (Eigen::Index j = 0; j < value_.size(); ++j) {
-    const double u = static_cast<double>(engine_() >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
+    const double u = uniform_symmetric(engine_);  // [-1, 1)
     value_(j) = keep_ * value_(j) + scale_ * u;
   }
 }
