@@ -25,7 +25,12 @@ GainDecision decide_gain(const GainInputs& in) {
 double delay_stability_limit(int delay_steps) {
   if (delay_steps <= 0) return 2.0;
   const double d = static_cast<double>(delay_steps);
-  return 2.0 * std::cos(d * M_PI / (2.0 * d + 1.0));
+  // The stable set is open (q < q*), and the rounded cosine can lie above the true one
+  // (2 cos(pi/3) rounds to 1 + 2^-52): 4 ulps down, so that a q exactly at the limit,
+  // e.g. the paper's rule at its bound (q = 2 kappa = 1) with d = 1, is never certified.
+  double limit = 2.0 * std::cos(d * M_PI / (2.0 * d + 1.0));
+  for (int ulp = 0; ulp < 4; ++ulp) limit = std::nextafter(limit, 0.0);
+  return limit;
 }
 
 namespace {

@@ -138,6 +138,7 @@ double loop_alpha_d() {
 TEST_CASE("delay-aware: q*(d) is the stability limit of the delay recursion", "[learner][collaborative][delay]") {
   CHECK(delay_stability_limit(0) == 2.0);  // exactly: d = 0 must give the paper's bound bit for bit
   CHECK(delay_stability_limit(1) == Approx(1.0).epsilon(1e-15));
+  CHECK(delay_stability_limit(1) < 1.0);  // q = 1 (the paper's rule at its bound) is not certified at d = 1
   CHECK(delay_stability_limit(2) == Approx((std::sqrt(5.0) - 1.0) / 2.0).epsilon(1e-15));
   CHECK(delay_stability_limit(50) == Approx(M_PI / 101.0).epsilon(1e-3));
   for (int d = 0; d <= 3; ++d) {
