@@ -17,7 +17,7 @@ colearn_add_plugin(colearn_learner_collaborative KIND learner SOURCES plugin.cpp
                    LIBRARIES colearn_learner_collaborative_core)
 
 if(COLEARN_BUILD_TESTS)
-  colearn_add_test(test_learner_collaborative SOURCES test_collaborative.cpp test_delay_aware.cpp
+  colearn_add_test(test_learner_collaborative SOURCES test_collaborative.cpp test_delay_aware.cpp test_collab_variants.cpp
                    LIBRARIES colearn_learner_collaborative_core)
   add_dependencies(test_learner_collaborative colearn_learner_collaborative colearn_activation_sigmoid
                    colearn_activation_identity)

@@ -19,6 +19,14 @@ const EnumNames<GainNorm>& gain_norm_names() {
 
 const char* to_string(GainNorm norm) { return gain_norm_names().name(norm); }
 
+const EnumNames<CollabInput>& collab_input_names() {
+  static const EnumNames<CollabInput> names{{"heads", CollabInput::Heads},
+                                            {"head_logits", CollabInput::HeadLogits},
+                                            {"centred_heads", CollabInput::CentredHeads},
+                                            {"heads_and_hidden", CollabInput::HeadsAndHidden}};
+  return names;
+}
+
 namespace {
 const EnumNames<bool>& double_precision_names() {
   static const EnumNames<bool> names{{"float", false}, {"double", true}};
@@ -38,6 +46,11 @@ ParamSpecs collaborative_param_specs() {
                                     "phi_o of every head; its slope bound is f_phiM in the gain rule"));
   s.push_back(ParamSpec::activation("collab_activation", "sigmoid", "phi_c of the collaborative layer"));
   s.push_back(ParamSpec::boolean("bias", true, "append a constant 1 to every layer's input"));
+  s.push_back(ParamSpec::string("collab_input", "heads",
+                                "what the collaborative layer sees: heads (the paper: the heads' outputs), head_logits "
+                                "(their pre-activations), centred_heads (2 y - 1), heads_and_hidden (the outputs and "
+                                "the last hidden layer)")
+                  .one_of(collab_input_names().names()));
   s.push_back(ParamSpec::string("init", "glorot_sigmoid",
                                 "W_j init: glorot_sigmoid U(+-4 sqrt(6/(in+out))), glorot U(+-sqrt(6/(in+out))), "
                                 "uniform_fan_in U(-1,1)/sqrt(in)")
@@ -77,6 +90,9 @@ ParamSpecs collaborative_param_specs() {
     s.push_back(ParamSpec::real(prefix + "alpha", alpha_default, "alpha_j of law (14); 0 freezes W_j").min(0.0));
     s.push_back(ParamSpec::real(prefix + "alpha_v", 1.0, "alpha_j^> of law (15), the heads V_j").min(0.0));
     s.push_back(ParamSpec::real(prefix + "alpha_n", 1.0, "alpha_n of law (16), the collaborative layer").min(0.0));
+    s.push_back(ParamSpec::real(prefix + "collab_gain_scale", 1.0,
+                                "factor on l0 for the collaborative layer (its own gain; the bound still applies)")
+                    .min(0.0, true));
     s.push_back(ParamSpec::integer(prefix + "power_iterations", 4,
                                    "squarings t of the spectral bound tr(G^(2^t))^(1/2^t) >= ||V_j S_j||_2^2")
                     .min(0)
@@ -144,6 +160,7 @@ CollaborativeSpec spec_from_params(const Params& params) {
   spec.use_double = double_precision_names().get(params, "precision");
   spec.skip_zero_inputs = params.get_bool("skip_zero_inputs");
   spec.fuse_updates = params.get_bool("fuse_updates");
+  spec.collab_input = collab_input_names().get(params, "collab_input");
   spec.fast_kernels = params.get_string("kernels") == "fast";
   spec.deferred_update = params.get_string("update") == "deferred";
   spec.deferred_rank = static_cast<Index>(params.get_int("deferred_rank"));
@@ -156,6 +173,7 @@ CollaborativeSpec spec_from_params(const Params& params) {
     g.alpha = params.get_real(prefix + "alpha");
     g.alpha_v = params.get_real(prefix + "alpha_v");
     g.alpha_n = params.get_real(prefix + "alpha_n");
+    g.collab_gain_scale = params.get_real(prefix + "collab_gain_scale");
     g.power_iterations = static_cast<int>(params.get_int(prefix + "power_iterations"));
     if (g.alpha > 0.0 && g.alpha_v == 0.0)
       throw ConfigError(prefix + "alpha", "0 when " + prefix +

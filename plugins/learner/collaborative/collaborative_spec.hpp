@@ -26,6 +26,16 @@ enum class GainNorm {
 const EnumNames<GainNorm>& gain_norm_names();
 const char* to_string(GainNorm norm);
 
+/// What the collaborative layer W_n sees (issue 12: variants beside the paper's, which is
+/// `Heads`). Each is a vector c; law (16) and the gain rule use it as they use phi.
+enum class CollabInput {
+  Heads,           // [y_hat_1; ...; y_hat_m; 1]: the heads' outputs (the paper, eq. 12)
+  HeadLogits,      // [V_1 [s_1; 1]; ...; V_m [s_m; 1]; 1]: the heads' pre-activations
+  CentredHeads,    // [2 y_hat_1 - 1; ...; 2 y_hat_m - 1; 1]: the outputs centred on 0
+  HeadsAndHidden,  // [y_hat_1; ...; y_hat_m; s_m; 1]: the outputs and the last hidden layer
+};
+const EnumNames<CollabInput>& collab_input_names();
+
 /// W_j's initial U(-limit, limit) (colearn/weight_init.hpp).
 using InitScheme = WeightInit;
 
@@ -37,6 +47,9 @@ struct PhaseGains {
   double alpha = 1.0;    // alpha_j of law (14); 0 freezes W_j (pretraining)
   double alpha_v = 1.0;  // alpha_j^> of law (15)
   double alpha_n = 1.0;  // alpha_n of law (16)
+  /// The collaborative layer's l0 is l0 times this (its own gain schedule; the bound
+  /// still applies, so the certificate is unchanged in kind).
+  double collab_gain_scale = 1.0;
   /// Squarings t in ||V S||_2^2 <= tr(G^(2^t))^(1/2^t): a provable upper bound whose
   /// overestimate is at most rank^(1/2^t) (t = 4, rank 10: at most 15.5 % in ||.||^2).
   int power_iterations = 4;
@@ -63,6 +76,7 @@ struct CollaborativeSpec {
   bool use_double = false;                         // precision: double (else float)
   bool skip_zero_inputs = false;                   // skip W_j columns whose input is exactly 0
   bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
+  CollabInput collab_input = CollabInput::Heads;   // what W_n sees
   bool fast_kernels = false;                       // kernels: fast (another summation order)
   bool deferred_update = false;                    // update: deferred (W_j's rank-1 updates P at a time)
   Eigen::Index deferred_rank = 8;                  // P of update: deferred

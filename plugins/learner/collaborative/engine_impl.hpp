@@ -100,7 +100,10 @@ class EngineT final : public Engine {
   void flush_layer(Layer& L, const Vec& x_pending);
   /// s_j = sigma_j(z), S_j's diagonal, and head j: y_hat_j = phi_o(V_j [s_j; 1]).
   void activate_layer(Layer& L, Vec& x_next, Index l);
+  /// c (CollabInput) into collab_in_ unless it is phi_ itself, then y_c = phi_c(W_n c).
   void forward_collab();
+  /// c: what W_n sees (phi_ for the paper's `heads`, so that path is today's bit for bit).
+  const Vec& collab_input() const { return collab_input_ == CollabInput::Heads ? phi_ : collab_in_; }
   void record(Eigen::Ref<Eigen::VectorXd>& diag, Index o, const GainDecision& d);
 
   // engine_deferred.cpp (update: deferred)
@@ -129,15 +132,17 @@ class EngineT final : public Engine {
   const bool skip_zero_, fuse_, fast_kernels_, deferred_;
   const Index rank_;  // P of update: deferred
   const Index bias_, input_dim_, target_dim_, regressor_dim_, out_;
+  const CollabInput collab_input_;
   const Activation* phi_o_;
   const Activation* phi_c_;
   const double f_head_, f_collab_;
   std::vector<Layer> layers_;
-  RowMat Wn_;  // P x (m P + b)
+  RowMat Wn_;  // P x dim(c): m P + b for the paper's heads (CollabInput)
   // Layer inputs x_1..x_{m+1} ([s_j; 1]), twice: the deferred update needs step k's.
   std::array<std::vector<Vec>, 2> x_;
   int cur_ = 0;
   Vec phi_;  // [y_hat_1; ...; y_hat_m; 1]
+  Vec collab_in_;  // c for the variants other than heads (unused for heads)
   Vec collab_z_, collab_y_;
   Vec collab_step_;  // P: alpha_n L_n E_n
   Vec target_, regressor_, prediction_, error_;

@@ -45,6 +45,7 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
       target_dim_(shape.target_dim),
       regressor_dim_(shape.regressor_dim),
       out_(shape.output_dim()),
+      collab_input_(spec.collab_input),
       phi_o_(spec.output_activation.get()),
       phi_c_(spec.collab_activation.get()),
       f_head_(spec.output_activation->slope_bound()),
@@ -72,8 +73,9 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
     fill_uniform_fan_in(L.V, L.units, rng);
     allocate_buffers(L);
   }
-  Wn_.resize(out_, m * out_ + bias_);
-  fill_uniform_fan_in(Wn_, m * out_, rng);
+  const Index collab_units = m * out_ + (collab_input_ == CollabInput::HeadsAndHidden ? layers_.back().units : 0);
+  Wn_.resize(out_, collab_units + bias_);
+  fill_uniform_fan_in(Wn_, collab_units, rng);
 
   for (auto& buffers : x_) {
     buffers.resize(static_cast<std::size_t>(m + 1));
@@ -84,6 +86,10 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
   }
   phi_ = Vec::Zero(m * out_ + bias_);
   if (bias_) phi_[phi_.size() - 1] = T(1);
+  if (collab_input_ != CollabInput::Heads) {
+    collab_in_ = Vec::Zero(collab_units + bias_);
+    if (bias_) collab_in_[collab_in_.size() - 1] = T(1);
+  }
   collab_z_ = Vec::Zero(out_);
   collab_y_ = Vec::Zero(out_);
   collab_step_ = Vec::Zero(out_);
@@ -194,6 +200,8 @@ void EngineT<T>::save_state(CheckpointWriter& out) {
     }
   }
   out.put_matrix("Wn", Wn_);
+  // Written only for the variants, so states of the paper's layer stay as they were.
+  if (collab_input_ != CollabInput::Heads) out.put_string("collab_input", collab_input_names().name(collab_input_));
 }
 
 template <class T>
@@ -215,6 +223,10 @@ void EngineT<T>::load_state(const CheckpointReader& in, StateScope scope) {
   if (in.get_int("bias") != bias_)
     in.fail(std::string("written with bias: ") + (in.get_int("bias") ? "true" : "false") +
             ", this collaborative learner has bias: " + (bias_ ? "true" : "false"));
+  const std::string theirs_input = in.has("collab_input") ? in.get_string("collab_input") : "heads";
+  const std::string our_input = collab_input_names().name(collab_input_);
+  if (theirs_input != our_input)
+    in.fail("written with collab_input: " + theirs_input + ", this collaborative learner has collab_input: " + our_input);
   const std::string precision = in.get_string("precision"), own = sizeof(T) == 4 ? "float" : "double";
   // A float state widens exactly into a double learner (a warm start); the reverse would round.
   if (precision != own && !(precision == "float" && scope == StateScope::Weights))

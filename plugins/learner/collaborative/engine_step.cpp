@@ -42,7 +42,8 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
     record(diag, l, decide_gain(gain_in));
   }
   gain_in.slope_bound = f_collab_;
-  gain_in.alpha_d = g.alpha_n * static_cast<double>(phi_.squaredNorm()) * regressor_sq;
+  gain_in.l0 = g.l0 * g.collab_gain_scale;
+  gain_in.alpha_d = g.alpha_n * static_cast<double>(collab_input().squaredNorm()) * regressor_sq;
   record(diag, m, decide_gain(gain_in));
 
   // Laws (14)-(16), all from step-k values: delta_j uses V_j before its own update.
@@ -74,7 +75,7 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
   }
   if (g.alpha_n > 0.0) {                                  // law (16)
     collab_step_ = static_cast<T>(g.alpha_n * gains_[static_cast<std::size_t>(m)]) * errors_.col(m);
-    Wn_.noalias() += collab_step_ * phi_.transpose();
+    Wn_.noalias() += collab_step_ * collab_input().transpose();
   }
   return StepStatus::Ok;
 }
@@ -181,7 +182,23 @@ void EngineT<T>::activate_layer(Layer& L, Vec& x_next, Index l) {
 
 template <class T>
 void EngineT<T>::forward_collab() {
-  collab_z_.noalias() = Wn_ * phi_;
+  const Index m = static_cast<Index>(layers_.size());
+  switch (collab_input_) {
+    case CollabInput::Heads: break;  // c is phi_
+    case CollabInput::HeadLogits:
+      for (Index l = 0; l < m; ++l) collab_in_.segment(l * out_, out_) = layers_[static_cast<std::size_t>(l)].head_z;
+      break;
+    case CollabInput::CentredHeads:
+      collab_in_.head(m * out_) = T(2) * phi_.head(m * out_).array() - T(1);
+      break;
+    case CollabInput::HeadsAndHidden: {
+      const Index units = layers_.back().units;
+      collab_in_.head(m * out_) = phi_.head(m * out_);
+      collab_in_.segment(m * out_, units) = x_[cur_][static_cast<std::size_t>(m)].head(units);
+      break;
+    }
+  }
+  collab_z_.noalias() = Wn_ * collab_input();
   phi_c_->value(collab_z_, collab_y_);
 }
 
