@@ -169,6 +169,13 @@ const std::map<std::string, std::string>& shrink_overrides() {
       {"experiments/robot/chattering.yaml",
        " control.collect.duration=1.5 control.track.duration=1.0"
        " 'schedule.phases=[{phase: pretrain, epochs: 1}, {phase: finetune, epochs: 1}]' 'sweep.seeds=[1]'"},
+      {"experiments/robot/noise_gain.yaml",
+       " control.collect.duration=1.5 control.track.duration=1.0"
+       " 'schedule.phases=[{phase: pretrain, epochs: 1}, {phase: finetune, epochs: 1}]' 'sweep.seeds=[1]'"},
+      // Fashion-MNIST is not installed for the tests (scripts/install-deps.sh --with-data):
+      // the dataset axis is given MNIST's option.
+      {"experiments/collab_variants.yaml",
+       " dataset=mnist 'sweep.seeds=[1]' 'schedule.phases=[{phase: pretrain, epochs: 1}, {phase: finetune, epochs: 1}]'"},
   };
   return shrink;
 }
