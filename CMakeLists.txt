@@ -14,11 +14,29 @@ endif()
 
 option(COLEARN_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(COLEARN_BUILD_BENCHMARKS "Build the benchmark programs" ON)
-# Per-sample training is compute bound in the hidden-layer rank-1 updates: vector units
-# matter. A native build is not portable to older CPUs; turn this off to package.
-option(COLEARN_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
-if(COLEARN_NATIVE)
+# The instruction set decides the order of floating-point operations, hence the numbers
+# (docs/RESULTS.md, "Across machines"). `portable` (default): x86-64-v3 (AVX2 + FMA) with
+# generic tuning, the same numbers bit for bit on every such CPU (Intel since Haswell, AMD
+# since Zen), so results and the pinned tests agree across machines. `native`: everything
+# this CPU has (AVX-512 where present), faster, numbers that follow the build CPU.
+# `none`: the compiler's default (x86-64 baseline), for packaging.
+set(COLEARN_ARCH "portable" CACHE STRING "Target instruction set: portable (x86-64-v3), native or none")
+set_property(CACHE COLEARN_ARCH PROPERTY STRINGS portable native none)
+if(DEFINED COLEARN_NATIVE)  # the switch of earlier versions
+  message(WARNING "COLEARN_NATIVE is replaced by COLEARN_ARCH (portable, native or none)")
+  if(COLEARN_NATIVE)
+    set(COLEARN_ARCH native)
+  endif()
+endif()
+if(COLEARN_ARCH STREQUAL "native")
   add_compile_options(-march=native)
+elseif(COLEARN_ARCH STREQUAL "portable")
+  if(NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    message(FATAL_ERROR "COLEARN_ARCH=portable is x86-64-v3; on ${CMAKE_SYSTEM_PROCESSOR} use native or none")
+  endif()
+  add_compile_options(-march=x86-64-v3 -mtune=generic)
+elseif(NOT COLEARN_ARCH STREQUAL "none")
+  message(FATAL_ERROR "COLEARN_ARCH must be portable, native or none, got '${COLEARN_ARCH}'")
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 headers when

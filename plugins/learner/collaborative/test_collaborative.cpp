@@ -454,7 +454,11 @@ double bound_with_eigen_product(const MatrixXd& gram, int squarings) {
   return std::exp(log_bound);
 }
 
-TEST_CASE("collaborative: the spectral bound gives the numbers of Eigen's 16 x 16 squarings bit for bit",
+// The kernel follows the summation order of Eigen's 16 x 16 product with AVX-512 packets
+// (8 doubles), where the two agree bit for bit. With 4-double packets (the portable
+// x86-64-v3 build) Eigen's product blocks its rows otherwise, so there they agree to
+// rounding only; the bound's rigour does not depend on it (the test above).
+TEST_CASE("collaborative: the spectral bound gives the numbers of Eigen's 16 x 16 squarings (AVX-512: bit for bit)",
           "[learner][collaborative][gain]") {
   std::mt19937_64 rng(321);
   int compared = 0;
@@ -469,7 +473,12 @@ TEST_CASE("collaborative: the spectral bound gives the numbers of Eigen's 16 x 1
     MatrixXd a(k, k), b(k, k);
     for (int t = 0; t <= 6; ++t) {
       INFO("trial " << trial << ", k " << k << ", squarings " << t);
+#ifdef __AVX512F__
       REQUIRE(spectral_norm_sq_upper_bound(G, t, a, b) == bound_with_eigen_product(G, t));
+#else
+      const double ours = spectral_norm_sq_upper_bound(G, t, a, b), eigen = bound_with_eigen_product(G, t);
+      REQUIRE(std::abs(ours - eigen) <= 1e-13 * std::abs(eigen));
+#endif
       ++compared;
     }
   }
