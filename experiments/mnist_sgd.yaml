@@ -2,9 +2,9 @@
 # 784-150-10, sigmoid everywhere, cross-entropy, learning rate 0.1, per-sample updates,
 # samples in a seeded shuffled order every epoch.
 #   build/bin/colearn run experiments/mnist_sgd.yaml
-# Paper: 98.2 % test. Measured (seed 1, float): 97.61 % test after these 5 epochs
-# (96.32, 96.78, 97.51, 97.23, 97.61 % after epochs 1..5); with 20 epochs
-# ('schedule.phases=[{phase: train, epochs: 20}]') 98.07 % (best 98.14 % at epoch 14).
+# Paper: 98.2 % test. Measured (seed 1, float), default portable build: 96.32, 96.83,
+# 97.36, 97.16, 97.42 % after epochs 1..5; a -march=native build on Sapphire Rapids gave
+# 96.32, 96.78, 97.51, 97.23, 97.61 % and 98.07 % after 20 epochs (docs/RESULTS.md 1, 5).
 defaults:
   - learner: sgd
   - dataset: mnist
