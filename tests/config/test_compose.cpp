@@ -3,12 +3,13 @@
 
 #include "config_test_helpers.hpp"
 #include "host/config/experiment.hpp"
+#include "host/tasks/registry.hpp"
 #include "test_plugins.hpp"
 
 using colearn::host::config::compose;
 using colearn::host::config::LocatedError;
 using colearn::host::config::Node;
-using colearn::host::config::parse_experiment;
+using colearn::host::tasks::parse_experiment;
 using colearn::host::config::to_yaml;
 using colearn::host::config::with_values;
 using colearn::test::located_error;

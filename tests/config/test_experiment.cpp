@@ -5,6 +5,7 @@
 
 #include "config_test_helpers.hpp"
 #include "host/config/experiment.hpp"
+#include "host/tasks/registry.hpp"
 #include "host/paths.hpp"
 #include "test_plugins.hpp"
 
@@ -12,7 +13,7 @@ using colearn::host::config::compose;
 using colearn::host::config::Experiment;
 using colearn::host::config::LocatedError;
 using colearn::host::config::Node;
-using colearn::host::config::parse_experiment;
+using colearn::host::tasks::parse_experiment;
 using colearn::test::located_error;
 using colearn::test::TempDir;
 
@@ -59,7 +60,7 @@ TEST_CASE("experiment: a minimal supervised file gets every default", "[config][
   CHECK(exp.dataset.params.is_null());
   CHECK(exp.learner.plugin == "collaborative");
   CHECK(exp.learner.where.str() == tmp.file("exp.yaml") + ":4:3");
-  CHECK_FALSE(exp.plant.has_value());
+  CHECK(exp.task_plugins.empty());
   CHECK(exp.schedule.shuffle);
   CHECK(exp.schedule.limit_train == 0);
   CHECK(exp.schedule.limit_test == 0);
@@ -207,10 +208,11 @@ TEST_CASE("experiment: task control needs a plant and owns the control section",
                                         "plant: {plugin: ur5e, params: {dt: 0.01}}\n"
                                         "control: {gain: 2.0, trajectory: {radius: 0.1}}\n");
   CHECK(control.task == "control");
-  REQUIRE(control.plant.has_value());
-  CHECK(control.plant->plugin == "ur5e");
-  CHECK(control.plant->section == "plant");
-  CHECK(control.control.find_path("trajectory.radius")->as_double() == 0.1);
+  REQUIRE(control.task_plugins.count("plant") == 1);
+  CHECK(control.plugin_section("plant").plugin == "ur5e");
+  CHECK(control.plugin_section("plant").section == "plant");
+  CHECK(control.plugin_section("plant").kind == colearn::PluginKind::Plant);
+  CHECK(control.settings("control").find_path("trajectory.radius")->as_double() == 0.1);
   CHECK(control.dataset.plugin.empty());
   CHECK(control.schedule.phases.empty());
 
@@ -218,7 +220,7 @@ TEST_CASE("experiment: task control needs a plant and owns the control section",
                     Catch::Contains("missing required key 'plant'"));
   const LocatedError stray = parse_error(tmp, minimal(tmp) + "control: {gain: 1}\n");
   CHECK(stray.where().str() == tmp.file("exp.yaml") + ":2:1");
-  CHECK_THAT(stray.message(), Catch::Contains("only allowed with task: control"));
+  CHECK_THAT(stray.message(), Catch::Contains("control: only used with task: control"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "plant: {plugin: ur5e}\n"),
                     Catch::Contains("plant: only used with task: control"));
 }

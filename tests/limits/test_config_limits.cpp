@@ -7,6 +7,7 @@
 
 #include "config_test_helpers.hpp"
 #include "host/config/experiment.hpp"
+#include "host/tasks/registry.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/node.hpp"
 #include "host/engine/sweep.hpp"
@@ -19,7 +20,7 @@ using colearn::host::config::Node;
 using colearn::host::config::load_yaml_file;
 using colearn::host::config::load_yaml_string;
 using colearn::host::config::merge_into;
-using colearn::host::config::parse_experiment;
+using colearn::host::tasks::parse_experiment;
 using colearn::test::located_error;
 using colearn::test::TempDir;
 

@@ -18,6 +18,7 @@
 #include "host/report/report.hpp"
 #include "host/engine/runner.hpp"
 #include "host/engine/sweep.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace {
 
@@ -192,7 +193,7 @@ int command_validate(const std::vector<std::string>& args) {
   }
   if (file.empty()) throw UsageError("validate: expected an experiment FILE");
   const auto root = colearn::host::config::compose(file, overrides, compose_options);
-  const auto experiment = colearn::host::config::parse_experiment(root, file);
+  const auto experiment = colearn::host::tasks::parse_experiment(root, file);
   colearn::host::PluginRegistry registry;
   run::scan_plugins(experiment, registry);
   run::validate_experiment(experiment, registry);

@@ -722,9 +722,10 @@ std::string resolve_path(const std::string& value, const SourceLocation& where) 
   return (ec ? path : absolute).lexically_normal().string();
 }
 
-PluginChoice read_plugin_choice(const Node& node, const std::string& section, bool plugin_required) {
+PluginChoice read_plugin_choice(const Node& node, const std::string& section, PluginKind kind) {
   PluginChoice choice;
   choice.section = section;
+  choice.kind = kind;
   choice.where = node.where;
   choice.plugin_where = node.where;
   const Section keys(&node, section, {"plugin", "params"});
@@ -732,7 +733,7 @@ PluginChoice read_plugin_choice(const Node& node, const std::string& section, bo
     choice.plugin_where = plugin->where;
     choice.plugin = read_string(*plugin, keys.key_path("plugin"));
     if (choice.plugin.empty()) throw LocatedError(plugin->where, section + ".plugin: expected a plugin name, got ''");
-  } else if (plugin_required) {
+  } else {
     keys.missing("plugin", "the name of the " + section + " plugin to use", node.where);
   }
   if (const Node* params = keys.get("params")) {
@@ -856,7 +857,8 @@ Sweep read_sweep(const Node& node, const Node& root) {
   return sweep;
 }
 
-Schedule read_schedule(const Node* node, bool phases_required, const SourceLocation& fallback) {
+Schedule read_schedule(const Node* node, bool phases_required, const std::string& task,
+                       const SourceLocation& fallback) {
   Schedule schedule;
   const Section keys(node, "schedule", {"shuffle", "limit_train", "limit_test", "phases"});
   if (const Node* v = keys.get("shuffle")) schedule.shuffle = read_bool(*v, "schedule.shuffle");
@@ -869,8 +871,8 @@ Schedule read_schedule(const Node* node, bool phases_required, const SourceLocat
     if (!phases_required) return schedule;
     if (!keys.present())
       throw LocatedError(fallback, "missing required key 'schedule' (with 'phases': the training phases and their "
-                                   "epochs, needed for task: supervised)");
-    keys.missing("phases", "a list of {phase: NAME, epochs: N}, needed for task: supervised", fallback);
+                                   "epochs, needed for task: " + task + ")");
+    keys.missing("phases", "a list of {phase: NAME, epochs: N}, needed for task: " + task, fallback);
   }
   if (!phases->is_sequence() || phases->items.empty())
     throw LocatedError(phases->where, "schedule.phases: expected a non-empty list of {phase: NAME, epochs: N}, got " +
@@ -890,17 +892,80 @@ Schedule read_schedule(const Node* node, bool phases_required, const SourceLocat
   return schedule;
 }
 
+
+const TaskSchema& find_schema(const std::vector<TaskSchema>& tasks, const std::string& name, const Node& at) {
+  std::vector<std::string> names;
+  for (const TaskSchema& t : tasks) {
+    if (t.name == name) return t;
+    names.push_back(t.name);
+  }
+  std::string expected;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
+  throw LocatedError(at.where, fmt::format("task: expected {}, got '{}'{}", expected, name, did_you_mean(name, names)));
+}
+
+// The owner of a task section that this experiment's task does not have, for the message.
+std::string section_owner(const std::vector<TaskSchema>& tasks, const std::string& key) {
+  for (const TaskSchema& t : tasks) {
+    for (const auto& section : t.plugin_sections)
+      if (section.first == key) return t.name;
+    for (const auto& section : t.settings_sections)
+      if (section == key) return t.name;
+  }
+  return "";
+}
+
+// The task's own sections: each plugin section required, settings sections maps.
+void read_task_sections(const Section& top, const Node& root, const TaskSchema& task, const SourceLocation& file_start,
+                        Experiment& exp) {
+  for (const auto& [section, kind] : task.plugin_sections) {
+    if (const Node* v = top.get(section)) exp.task_plugins[section] = read_plugin_choice(*v, section, kind);
+    else top.missing(section, fmt::format("the {} plugin, needed for task: {}", to_string(kind), task.name), file_start);
+  }
+  for (const std::string& section : task.settings_sections) {
+    Node settings;
+    settings.where = root.where;
+    if (const Node* v = top.get(section)) {
+      if (!v->is_map() && !v->is_null())
+        throw LocatedError(v->where, fmt::format("{}: expected a map of task: {} settings, got {}", section, task.name,
+                                                 v->describe()));
+      settings = *v;
+    }
+    exp.task_settings[section] = std::move(settings);
+  }
+}
+
 }  // namespace
 
-Experiment parse_experiment(const Node& root, const std::string& file) {
+const PluginChoice& Experiment::plugin_section(const std::string& section) const {
+  const auto it = task_plugins.find(section);
+  if (it == task_plugins.end())
+    throw Error(fmt::format("host bug: task '{}' declares no plugin section '{}'", task, section));
+  return it->second;
+}
+
+const Node& Experiment::settings(const std::string& section) const {
+  const auto it = task_settings.find(section);
+  if (it == task_settings.end())
+    throw Error(fmt::format("host bug: task '{}' declares no settings section '{}'", task, section));
+  return it->second;
+}
+
+Experiment parse_experiment(const Node& root, const std::string& file, const std::vector<TaskSchema>& tasks) {
   if (!root.is_map())
     throw LocatedError(root.where, "expected a map of experiment keys at the top, got " + root.describe());
   Experiment exp;
   exp.file = file;
   exp.resolved = root;
-  const Section top(&root, "",
-                    {"name", "description", "seed", "task", "data_dir", "plugin_path", "dataset", "learner", "plant",
-                     "control", "schedule", "evaluation", "output", "sweep", "defaults"});
+  std::vector<std::string> known{"name",     "description", "seed",     "task",       "data_dir", "plugin_path",
+                                 "dataset",  "learner",     "schedule", "evaluation", "output",   "sweep",
+                                 "defaults"};
+  for (const TaskSchema& t : tasks) {
+    for (const auto& section : t.plugin_sections) known.push_back(section.first);
+    for (const auto& section : t.settings_sections) known.push_back(section);
+  }
+  const Section top(&root, "", known);
   const SourceLocation file_start = root.where.file.empty() ? SourceLocation{file, 1, 1} : root.where;
 
   exp.name = fs::path(file).stem().string();
@@ -910,14 +975,9 @@ Experiment parse_experiment(const Node& root, const std::string& file) {
   }
   if (const Node* v = top.get("description")) exp.description = read_string(*v, "description");
   if (const Node* v = top.get("seed")) exp.seed = static_cast<std::uint64_t>(read_int(*v, "seed", 0));
-  if (const Node* v = top.get("task")) {
-    exp.task = read_string(*v, "task");
-    if (exp.task != "supervised" && exp.task != "control") {
-      const std::string hint = did_you_mean(exp.task, {"supervised", "control"});
-      throw LocatedError(v->where, fmt::format("task: expected supervised or control, got '{}'{}", exp.task, hint));
-    }
-  }
-  const bool control_task = exp.task == "control";
+  const Node* task_node = top.get("task");
+  if (task_node) exp.task = read_string(*task_node, "task");
+  const TaskSchema& task = find_schema(tasks, exp.task, task_node ? *task_node : root);
 
   if (const Node* v = top.get("data_dir")) exp.data_dir = resolve_path(read_string(*v, "data_dir"), v->where);
   else exp.data_dir = default_data_dir();
@@ -930,32 +990,27 @@ Experiment parse_experiment(const Node& root, const std::string& file) {
           resolve_path(read_string(v->items[i], fmt::format("plugin_path[{}]", i)), v->items[i].where));
   }
 
-  if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", true);
-  else if (!control_task) top.missing("dataset", "the dataset plugin, needed for task: supervised", file_start);
-  else exp.dataset.section = "dataset";
+  if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", PluginKind::Dataset);
+  else if (task.needs_dataset) top.missing("dataset", "the dataset plugin, needed for task: " + task.name, file_start);
+  else {
+    exp.dataset.section = "dataset";
+    exp.dataset.kind = PluginKind::Dataset;
+  }
 
-  if (const Node* v = top.get("learner")) exp.learner = read_plugin_choice(*v, "learner", true);
+  if (const Node* v = top.get("learner")) exp.learner = read_plugin_choice(*v, "learner", PluginKind::Learner);
   else top.missing("learner", "the learner plugin", file_start);
 
-  if (const Node* v = top.get("plant")) {
-    if (!control_task)
-      throw LocatedError(*root.key_location("plant"), "plant: only used with task: control (this experiment is "
-                                                      "task: supervised)");
-    exp.plant = read_plugin_choice(*v, "plant", true);
-  } else if (control_task) {
-    top.missing("plant", "the plant plugin, needed for task: control", file_start);
+  // A section of another task is an error here, not silently ignored.
+  for (std::size_t i = 0; i < root.entries.size(); ++i) {
+    const std::string& key = root.entries[i].first;
+    const std::string owner = section_owner(tasks, key);
+    if (owner.empty() || owner == task.name) continue;
+    throw LocatedError(i < root.key_where.size() ? root.key_where[i] : root.where,
+                       fmt::format("{}: only used with task: {} (this experiment is task: {})", key, owner, task.name));
   }
+  read_task_sections(top, root, task, file_start, exp);
 
-  if (const Node* v = top.get("control")) {
-    if (!control_task)
-      throw LocatedError(*root.key_location("control"), "control: only allowed with task: control (this experiment "
-                                                        "is task: supervised)");
-    if (!v->is_map() && !v->is_null())
-      throw LocatedError(v->where, "control: expected a map of control-loop settings, got " + v->describe());
-    exp.control = *v;
-  }
-
-  exp.schedule = read_schedule(top.get("schedule"), !control_task, file_start);
+  exp.schedule = read_schedule(top.get("schedule"), task.needs_phases, task.name, file_start);
 
   {
     const Section keys(top.get("evaluation"), "evaluation", {"train_metrics", "every_epochs"});

@@ -26,6 +26,7 @@ struct PluginChoice {
   SourceLocation where;         // of the section
   SourceLocation plugin_where;  // of the plugin name (a file, or the command line that set it)
   std::string section;          // "learner"
+  PluginKind kind = PluginKind::Learner;
 };
 
 struct Phase {
@@ -62,23 +63,43 @@ struct Output {
   bool plots = true;
 };
 
+/// What the experiment file holds for one task (host/tasks/): its name and the top-level
+/// sections it owns beyond the common ones. Data only, so that parsing needs no task code.
+struct TaskSchema {
+  std::string name;            // `task: NAME`
+  bool needs_dataset = true;   // `dataset:` required (else optional)
+  bool needs_phases = true;    // `schedule.phases` required (else optional)
+  /// Required plugin sections ({plugin, params}) of the task and their kind: `plant:`.
+  std::vector<std::pair<std::string, PluginKind>> plugin_sections;
+  /// Map sections the task reads itself (in its validate()): `control:`.
+  std::vector<std::string> settings_sections;
+};
+
 struct Experiment {
   std::string file;  // the experiment file as given
   std::string name;
   std::string description;
   std::uint64_t seed = 1;
-  std::string task = "supervised";  // supervised | control
+  std::string task = "supervised";  // a registered task (host/tasks/registry.cpp)
   std::string data_dir;             // resolved: YAML data_dir, else $COLEARN_DATA_DIR, else <source>/data
   std::vector<std::string> plugin_path;  // extra plugin folders (YAML plugin_path), searched first
   PluginChoice dataset;
   PluginChoice learner;
-  std::optional<PluginChoice> plant;  // task: control
-  Node control;                       // task: control; validated by the control loop
+  /// The task's plugin sections, by section name (TaskSchema::plugin_sections), each present.
+  std::map<std::string, PluginChoice> task_plugins;
+  /// The task's settings sections, by name (TaskSchema::settings_sections): a Map, or
+  /// Null (located at the top of the file) when the file has none.
+  std::map<std::string, Node> task_settings;
   Schedule schedule;
   Evaluation evaluation;
   Sweep sweep;
   Output output;
   Node resolved;  // the composed tree, overrides applied: written as config.yaml
+
+  /// The task's plugin section `name`; throws colearn::Error (a host bug) if the task has none.
+  const PluginChoice& plugin_section(const std::string& name) const;
+  /// The task's settings section `name`; throws colearn::Error (a host bug) if the task has none.
+  const Node& settings(const std::string& name) const;
 };
 
 /// How compose() reads the overrides.
@@ -105,8 +126,9 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
 Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index);
 
 /// Strict validation of the host's own keys (unknown keys, types, ranges), each error a
-/// LocatedError. Plugin params are kept as Nodes for build_params.
-Experiment parse_experiment(const Node& root, const std::string& file);
+/// LocatedError. `tasks`: the tasks there are (tasks::schemas()); the experiment's task
+/// adds its own sections. Plugin params and task settings are kept as Nodes.
+Experiment parse_experiment(const Node& root, const std::string& file, const std::vector<TaskSchema>& tasks);
 
 /// Validates `params` (a Map or Null) against `specs`: unknown keys (listing the known
 /// ones), wrong types and out-of-range values are LocatedErrors; missing ones get their

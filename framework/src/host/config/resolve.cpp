@@ -185,7 +185,7 @@ Node with_plugin_defaults(const Experiment& experiment, const PluginRegistry& re
   };
   fill_section(experiment.dataset, PluginKind::Dataset);
   fill_section(experiment.learner, PluginKind::Learner);
-  if (experiment.plant) fill_section(*experiment.plant, PluginKind::Plant);
+  for (const auto& section : experiment.task_plugins) fill_section(section.second, section.second.kind);
   return root;
 }
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <filesystem>
 #include <optional>
-#include <set>
 
 #include <fmt/format.h>
 
@@ -12,16 +11,14 @@
 #include "colearn/version.hpp"
 #include "host/config/node.hpp"
 #include "host/config/resolve.hpp"
-#include "host/tasks/control/control_config.hpp"
-#include "host/tasks/control/control_task.hpp"
 #include "host/run/console/interrupt.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
 #include "host/run/files/provenance.hpp"
 #include "host/run/files/run_state.hpp"
 #include "host/run/files/summary.hpp"
-#include "host/run/training/training_loop.hpp"
 #include "host/engine/sweep.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace colearn::host::run {
 
@@ -43,59 +40,17 @@ HostContext host_context_for(const config::Experiment& experiment, const std::st
   return context;
 }
 
-namespace {
-
-/// What validation already built, by the text of the sections it was built from: sweep
-/// points that differ elsewhere need no second learner or plant.
-struct ValidatedSections {
-  std::set<std::string> learners;
-  std::set<std::string> plants;
-};
-
-std::string section_key(const config::PluginChoice& choice, const config::Node& extra) {
-  return choice.plugin + "\n" + config::to_yaml(choice.params) + config::to_yaml(extra);
-}
-
-config::Node phases_node(const config::Experiment& experiment) {
-  const config::Node* schedule = experiment.resolved.find("schedule");
-  const config::Node* phases = schedule ? schedule->find("phases") : nullptr;
-  return phases ? *phases : config::Node{};
-}
-
-void validate_one(const config::Experiment& experiment, const PluginRegistry& registry, ValidatedSections& built) {
-  const HostContext context = host_context_for(experiment, "");
-  // A control task collects its own data (robot_log); a dataset section is optional there.
-  if (experiment.task != "control" || !experiment.dataset.plugin.empty())
-    resolve_plugin(experiment.dataset, PluginKind::Dataset, registry, context);
-  const ResolvedPlugin learner = resolve_plugin(experiment.learner, PluginKind::Learner, registry, context);
-  // Constructing the learner loads nothing but runs its own multi-parameter checks.
-  if (built.learners.insert(section_key(experiment.learner, phases_node(experiment))).second) {
-    const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);
-    check_schedule_phases(*made, experiment.schedule.phases);
-  }
-  if (experiment.task == "control") {
-    if (!experiment.plant)
-      throw config::LocatedError(experiment.resolved.where, "task: control needs a 'plant:' section");
-    const ResolvedPlugin plant = resolve_plugin(*experiment.plant, PluginKind::Plant, registry, context);
-    if (built.plants.insert(section_key(*experiment.plant, experiment.control)).second) {
-      const auto made_plant = create_plugin<Plant>(plant, *experiment.plant, registry, context);
-      control::parse_control(experiment.control, made_plant->info().joints);
-    }
-  }
-}
-
-}  // namespace
-
 void validate_experiment(const config::Experiment& experiment, const PluginRegistry& registry) {
-  ValidatedSections built;
-  validate_one(experiment, registry, built);
+  tasks::ValidationContext context(registry, host_context_for(experiment, ""));
+  tasks::find(experiment.task).validate(experiment, context);
   if (experiment.sweep.empty()) return;
   // One check per grid cell: seeds change no types.
   std::size_t last_cell = static_cast<std::size_t>(-1);
   for (const SweepPoint& point : sweep_points(experiment)) {
     if (point.cell == last_cell) continue;
     last_cell = point.cell;
-    validate_one(point_experiment(experiment, point), registry, built);
+    const config::Experiment at_point = point_experiment(experiment, point);
+    tasks::find(at_point.task).validate(at_point, context);
   }
 }
 
@@ -158,13 +113,7 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
     ctx.log.info("run folder {}", result.folder);
     ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
     heartbeat.emplace(ctx.folder.file("summary.json"), running_summary(ctx, times));
-    if (experiment.task == "supervised") {
-      run_supervised_task(ctx);
-    } else if (experiment.task == "control") {
-      control::run_control_task(ctx);
-    } else {
-      throw Error(fmt::format("unknown task '{}'; expected supervised or control", experiment.task));
-    }
+    tasks::find(experiment.task).run(ctx);
   } catch (const std::exception& error) {
     ctx.progress.finish();
     const bool ours = dynamic_cast<const Error*>(&error) != nullptr;
@@ -222,7 +171,7 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
   compose_options.multirun = options.multirun;
   compose_options.first_override_index = 1;
   const config::Node root = config::compose(file, overrides, compose_options);
-  const config::Experiment experiment = config::parse_experiment(root, file);
+  const config::Experiment experiment = tasks::parse_experiment(root, file);
   PluginRegistry registry;
   scan_plugins(experiment, registry);
   if (options.print_config) {

@@ -23,6 +23,7 @@
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_log.hpp"
 #include "host/run/files/run_state.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace colearn::host::run {
 
@@ -137,7 +138,7 @@ config::Experiment point_experiment(const config::Experiment& experiment, const 
     base.key_where.push_back(i < resolved.key_where.size() ? resolved.key_where[i] : resolved.where);
   }
   config::Node root = config::with_values(base, point.values);
-  config::Experiment parsed = config::parse_experiment(root, experiment.file);
+  config::Experiment parsed = tasks::parse_experiment(root, experiment.file);
   parsed.resolved = root;
   return parsed;
 }
@@ -434,7 +435,7 @@ config::Experiment recomposed(const SweepManifest& manifest, PluginRegistry& reg
   config::ComposeOptions options;
   options.multirun = manifest.origin.multirun;
   const config::Node root = config::compose(manifest.origin.file, manifest.origin.overrides, options);
-  config::Experiment experiment = config::parse_experiment(root, manifest.origin.file);
+  config::Experiment experiment = tasks::parse_experiment(root, manifest.origin.file);
   scan_plugins(experiment, registry);
   validate_experiment(experiment, registry);
   const std::string now = text_hash(manifest_config_text(experiment, registry));

@@ -14,6 +14,7 @@
 #include "host/engine/sweep.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_state.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace colearn::host::run {
 
@@ -148,7 +149,7 @@ config::Experiment manifest_point_experiment(const SweepManifest& manifest, std:
                             manifest.folder, index));
   const std::string origin = fmt::format("{}/manifest.json[point {}]", manifest.folder, index);
   const config::Node root = config::load_yaml_string(p.config, origin);
-  config::Experiment experiment = config::parse_experiment(root, manifest.origin.file);
+  config::Experiment experiment = tasks::parse_experiment(root, manifest.origin.file);
   experiment.resolved = root;
   return experiment;
 }

@@ -18,6 +18,7 @@
 #include "host/config/resolve.hpp"
 #include "host/plugin/registry.hpp"
 #include "host/run/files/run_state.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace colearn::host::run {
 
@@ -71,7 +72,7 @@ const PluginRegistry& report_registry() {
 config::Node resolved_run_config(const fs::path& file) {
   const config::Node root = config::load_yaml_file(file.string());
   try {
-    return config::with_plugin_defaults(config::parse_experiment(root, file.string()), report_registry());
+    return config::with_plugin_defaults(tasks::parse_experiment(root, file.string()), report_registry());
   } catch (const Error&) {
     return root;
   }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -14,6 +13,7 @@
 #include "colearn/error.hpp"
 #include "host/config/node.hpp"
 #include "host/run/training/evaluation.hpp"
+#include "host/run/training/step_observer.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "colearn/random.hpp"
 
@@ -77,18 +77,6 @@ std::string first_non_finite(const Eigen::VectorXd& values, const std::vector<st
   return "";
 }
 
-/// Folds the run's certificate diagnostics into the summary's records (min over the
-/// whole run, counts summed: the control task's offline and online stretches add up).
-void merge_certificates(const std::vector<CertificateRecord>& records, RunSummary& summary) {
-  for (const CertificateRecord& r : records) {
-    CertificateRecord& into = summary.convergence[r.name];
-    into.name = r.name;
-    into.min_value = std::min(into.min_value, r.min_value);
-    into.violating_steps += r.violating_steps;
-    into.steps_checked += r.steps_checked;
-  }
-}
-
 /// finals (the last evaluated row) and best (max accuracy, min MSE over evaluated rows).
 void record_results(const MetricsTable& table, const Layout& layout, std::ptrdiff_t last_evaluated_row,
                     const std::string& prefix, RunSummary& summary) {
@@ -150,172 +138,215 @@ TrainingPlan TrainingPlan::from_experiment(const config::Experiment& experiment)
   return plan;
 }
 
-TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Dataset& dataset, const TrainingPlan& plan) {
-  check_schedule_phases(learner, plan.phases);
-  const ProblemShape shape = problem_shape(dataset.info());
-  const std::size_t n_train = limited(dataset.size(Split::Train), plan.limit_train);
-  const std::size_t n_test = limited(dataset.size(Split::Test), plan.limit_test);
-  if (n_train == 0) throw Error("the dataset has no training samples (or schedule.limit_train selects none)");
+namespace {
 
-  const std::vector<std::string> outputs = learner.output_names();
-  const std::vector<DiagnosticSpec>& diagnostic_specs = learner.diagnostics();
-  const Layout layout = make_layout(outputs, diagnostic_specs, shape.num_classes > 0, plan.train_metrics, n_test > 0);
-  TrainingOutcome outcome;
-  outcome.metrics = MetricsTable(layout.columns);
-  outcome.metrics.write(ctx.folder, plan.metrics_file);  // the header, even if epoch 1 fails
-
-  // Every buffer of the per-sample loop, allocated once.
-  Eigen::VectorXd input(shape.input_dim), target(shape.target_dim), regressor(shape.regressor_dim);
-  Eigen::VectorXd diagnostics = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(diagnostic_specs.size()));
-  const TrainingSample sample(input, target, regressor);
-  DiagnosticFolder folded(diagnostic_specs);
-  std::vector<Eigen::Index> certificate_columns;
-  std::vector<CertificateRecord> certificates;
-  for (std::size_t i = 0; i < diagnostic_specs.size(); ++i) {
-    if (!diagnostic_specs[i].certificate) continue;
-    certificate_columns.push_back(static_cast<Eigen::Index>(i));
-    certificates.push_back(CertificateRecord{diagnostic_specs[i].name});
+/// Why an epoch stopped early (Completed: it did not).
+struct EpochStop {
+  RunStatus status = RunStatus::Completed;
+  std::string why;
+  void set(RunStatus s, std::string message) {
+    if (status != RunStatus::Completed) return;  // the first reason stands
+    status = s;
+    why = std::move(message);
   }
-  Evaluator evaluator(shape, outputs.size());
-  std::vector<std::size_t> order(n_train);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::mt19937_64 rng(mix_seed(plan.seed));
+};
 
-  ctx.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
-               n_train, dataset.size(Split::Train), n_test, fmt::join(outputs, ", "), diagnostic_specs.size());
+/// One train_supervised() call: the buffers of the per-sample loop (allocated once), the
+/// table it writes, and where it is in the schedule.
+class SupervisedTraining {
+ public:
+  SupervisedTraining(RunContext& ctx, Learner& learner, const Dataset& dataset, const TrainingPlan& plan)
+      : ctx_(ctx),
+        learner_(learner),
+        dataset_(dataset),
+        plan_(plan),
+        shape_(problem_shape(dataset.info())),
+        n_train_(limited(dataset.size(Split::Train), plan.limit_train)),
+        n_test_(limited(dataset.size(Split::Test), plan.limit_test)),
+        outputs_(learner.output_names()),
+        specs_(learner.diagnostics()),
+        layout_(make_layout(outputs_, specs_, shape_.num_classes > 0, plan.train_metrics, n_test_ > 0)),
+        input_(shape_.input_dim),
+        target_(shape_.target_dim),
+        regressor_(shape_.regressor_dim),
+        diagnostics_(Eigen::VectorXd::Zero(static_cast<Eigen::Index>(specs_.size()))),
+        sample_(input_, target_, regressor_),
+        folded_(specs_),
+        observer_(specs_, &ctx.interrupted),
+        evaluator_(shape_, outputs_.size()),
+        order_(n_train_),
+        rng_(mix_seed(plan.seed)) {
+    if (n_train_ == 0) throw Error("the dataset has no training samples (or schedule.limit_train selects none)");
+    std::iota(order_.begin(), order_.end(), std::size_t{0});
+  }
+
+  TrainingOutcome run();
+
+ private:
+  void run_phase(const config::Phase& phase);
+  /// One epoch: the per-sample loop, evaluation, one metrics row. Returns how it stopped.
+  EpochStop run_epoch(const config::Phase& phase, int phase_epoch);
+  std::size_t train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop);
+  void evaluate(Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first, std::size_t mse_first,
+                const config::Phase& phase, int phase_epoch, std::vector<MetricsTable::Cell>& row, EpochStop& stop);
+  std::string where(const config::Phase& phase, int phase_epoch) const {
+    return fmt::format("phase '{}', epoch {} (run epoch {})", phase.phase, phase_epoch, epoch_);
+  }
+
+  RunContext& ctx_;
+  Learner& learner_;
+  const Dataset& dataset_;
+  const TrainingPlan& plan_;
+  const ProblemShape shape_;
+  const std::size_t n_train_, n_test_;
+  const std::vector<std::string> outputs_;
+  const std::vector<DiagnosticSpec>& specs_;
+  const Layout layout_;
+  Eigen::VectorXd input_, target_, regressor_, diagnostics_;
+  const TrainingSample sample_;
+  DiagnosticFolder folded_;
+  StepObserver observer_;
+  Evaluator evaluator_;
+  std::vector<std::size_t> order_;
+  std::mt19937_64 rng_;
+  TrainingOutcome outcome_;
+  int epoch_ = 0;
+  std::uint64_t samples_ = 0;
+  std::ptrdiff_t last_evaluated_row_ = -1;
+};
+
+TrainingOutcome SupervisedTraining::run() {
+  outcome_.metrics = MetricsTable(layout_.columns);
+  outcome_.metrics.write(ctx_.folder, plan_.metrics_file);  // the header, even if epoch 1 fails
+  ctx_.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
+                n_train_, dataset_.size(Split::Train), n_test_, fmt::join(outputs_, ", "), specs_.size());
   std::size_t total_steps = 0;
-  for (const config::Phase& phase : plan.phases) total_steps += n_train * static_cast<std::size_t>(std::max(0, phase.epochs));
-  ctx.progress.start("", total_steps, "samples");
+  for (const config::Phase& phase : plan_.phases)
+    total_steps += n_train_ * static_cast<std::size_t>(std::max(0, phase.epochs));
+  ctx_.progress.start("", total_steps, "samples");
   const auto run_start = Clock::now();
-  int epoch = 0;
-  std::uint64_t samples = 0;
-  std::ptrdiff_t last_evaluated_row = -1;
-  for (const config::Phase& phase : plan.phases) {
-    if (outcome.status != RunStatus::Completed) break;
+  for (const config::Phase& phase : plan_.phases) {
+    if (outcome_.status != RunStatus::Completed) break;
     if (phase.epochs <= 0) continue;  // a phase switched off (e.g. by an override)
-    learner.begin_phase(phase.phase);
-    ctx.log.info("phase {}: {} epoch(s)", phase.phase, phase.epochs);
-    PhaseTiming& timing = ctx.summary.phase_timings[plan.summary_prefix + phase.phase];
-    for (int phase_epoch = 1; phase_epoch <= phase.epochs; ++phase_epoch) {
-      ++epoch;
-      const auto epoch_start = Clock::now();
-      if (plan.shuffle) shuffle_in_place(order, rng);
-      folded.reset();
-      if (ctx.progress.active())
-        ctx.progress.set_label(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs));
-      const std::uint64_t samples_before = samples;
-      RunStatus stop = RunStatus::Completed;
-      std::string why;
-      std::size_t steps = 0;
-      while (steps < n_train) {
-        if (ctx.interrupt_requested()) {
-          stop = RunStatus::Interrupted;
-          why = fmt::format("interrupted in phase '{}', epoch {} (run epoch {}), after {} of {} samples", phase.phase,
-                            phase_epoch, epoch, steps, n_train);
-          break;
-        }
-        const std::size_t index = order[steps];
-        dataset.input(Split::Train, index, input);
-        dataset.target(Split::Train, index, target);
-        if (shape.regressor_dim > 0) dataset.regressor(Split::Train, index, regressor);
-        const StepStatus status = learner.step(sample, diagnostics);
-        ++steps;
-        folded.add(diagnostics);
-        for (std::size_t k = 0; k < certificates.size(); ++k)
-          certificates[k].observe(diagnostics(certificate_columns[k]));
-        if (status == StepStatus::NonFinite) {
-          stop = RunStatus::Diverged;
-          why = fmt::format("diverged (non-finite error or weights) in phase '{}', epoch {} (run epoch {}), at sample "
-                            "{} of the epoch (training index {})",
-                            phase.phase, phase_epoch, epoch, steps - 1, index);
-          break;
-        }
-        ctx.progress.update(samples_before + steps);
-      }
-      const double train_seconds = seconds_since(epoch_start);
-      samples += steps;
-      timing.samples += steps;
-      outcome.steps += steps;
-
-      std::vector<MetricsTable::Cell> row(layout.columns.size(), std::numeric_limits<double>::quiet_NaN());
-      row[0] = phase.phase;
-      row[1] = static_cast<double>(epoch);
-      row[2] = static_cast<double>(phase_epoch);
-      row[3] = static_cast<double>(samples);
-      bool evaluated = false;
-      if (stop == RunStatus::Completed) {
-        learner.end_epoch();
-        if (epoch % plan.evaluate_every == 0 || phase_epoch == phase.epochs) {
-          evaluated = true;
-          auto fill = [&](Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first,
-                          std::size_t mse_first) {
-            evaluator.evaluate(learner, dataset, split, count);
-            for (std::size_t o = 0; o < outputs.size(); ++o) {
-              if (accuracy_wanted) row[acc_first + o] = evaluator.accuracy()(static_cast<Eigen::Index>(o));
-              row[mse_first + o] = evaluator.mse()(static_cast<Eigen::Index>(o));
-            }
-            const std::string bad = first_non_finite(evaluator.mse(), outputs);
-            if (!bad.empty() && stop == RunStatus::Completed) {
-              stop = RunStatus::Diverged;
-              why = fmt::format("diverged: evaluation on the {} split after phase '{}', epoch {} (run epoch {}) gave a "
-                                "non-finite MSE for output '{}'",
-                                to_string(split), phase.phase, phase_epoch, epoch, bad);
-            }
-          };
-          if (layout.has_train) fill(Split::Train, n_train, layout.has_accuracy, layout.train_acc, layout.train_mse);
-          if (layout.has_test) fill(Split::Test, n_test, layout.has_accuracy, layout.test_acc, layout.test_mse);
-        }
-      }
-      for (std::size_t i = 0; i < diagnostic_specs.size(); ++i) row[layout.diagnostics + i] = folded.value(i);
-      const double epoch_seconds = seconds_since(epoch_start);
-      const double rate = train_seconds > 0 ? static_cast<double>(steps) / train_seconds : 0.0;
-      row[layout.timing] = epoch_seconds;
-      row[layout.timing + 1] = rate;
-      timing.seconds += epoch_seconds;
-      outcome.metrics.append(std::move(row));
-      outcome.metrics.write(ctx.folder, plan.metrics_file);
-      if (evaluated && stop == RunStatus::Completed) last_evaluated_row = static_cast<std::ptrdiff_t>(outcome.metrics.size()) - 1;
-      ctx.log.info(epoch_line(phase, phase_epoch, epoch, outcome.metrics, layout, epoch_seconds, rate));
-
-      if (stop != RunStatus::Completed) {
-        outcome.status = stop;
-        outcome.message = why;
-        ctx.log.warn(why);
-        ctx.summary.stop(stop, why);
-        break;
-      }
-      ++outcome.epochs_done;
-    }
+    run_phase(phase);
   }
-  ctx.progress.finish();
-  outcome.seconds = seconds_since(run_start);
-  record_results(outcome.metrics, layout, last_evaluated_row, plan.summary_prefix, ctx.summary);
-  ctx.summary.final_metrics[plan.summary_prefix + "epochs_completed"] = outcome.epochs_done;
-  merge_certificates(certificates, ctx.summary);
-  return outcome;
+  ctx_.progress.finish();
+  outcome_.seconds = seconds_since(run_start);
+  record_results(outcome_.metrics, layout_, last_evaluated_row_, plan_.summary_prefix, ctx_.summary);
+  ctx_.summary.final_metrics[plan_.summary_prefix + "epochs_completed"] = outcome_.epochs_done;
+  observer_.merge_into(ctx_.summary);
+  return std::move(outcome_);
 }
 
-void run_supervised_task(RunContext& ctx) {
-  const config::Experiment& experiment = ctx.experiment;
-  auto dataset = build_plugin<Dataset>(experiment.dataset, ctx.registry, ctx.host, ctx.summary);
-  const DatasetInfo info = dataset->info();
-  ctx.summary.dataset_description = info.description;
-  ctx.log.info("dataset {}: {}", experiment.dataset.plugin, info.description);
-  auto learner = build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
-  learner->setup(problem_shape(info), experiment.seed);
-  ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
-               experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
-               experiment.seed);
+void SupervisedTraining::run_phase(const config::Phase& phase) {
+  learner_.begin_phase(phase.phase);
+  ctx_.log.info("phase {}: {} epoch(s)", phase.phase, phase.epochs);
+  for (int phase_epoch = 1; phase_epoch <= phase.epochs; ++phase_epoch) {
+    const EpochStop stop = run_epoch(phase, phase_epoch);
+    if (stop.status != RunStatus::Completed) {
+      outcome_.status = stop.status;
+      outcome_.message = stop.why;
+      ctx_.log.warn(stop.why);
+      ctx_.summary.stop(stop.status, stop.why);
+      return;
+    }
+    ++outcome_.epochs_done;
+  }
+}
 
-  // Headline: how well each output does on held-out data (train data if there is no test split).
-  const char* split = dataset->size(Split::Test) > 0 ? "test_" : "train_";
-  for (const std::string& output : learner->output_names())
-    ctx.summary.headline.push_back(fmt::format("{}{}{}", split, info.num_classes > 0 ? "acc_" : "mse_", output));
-  const TrainingOutcome outcome = train_supervised(ctx, *learner, *dataset, TrainingPlan::from_experiment(experiment));
-  if (outcome.status == RunStatus::Diverged) return;  // NaN weights are not worth keeping
-  std::ostringstream weights;
-  learner->save(weights);
-  if (!weights.str().empty()) ctx.folder.write_file_atomic("weights.txt", weights.str());
+std::size_t SupervisedTraining::train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop) {
+  std::size_t steps = 0;
+  while (steps < n_train_) {
+    if (observer_.interrupt_requested()) {
+      stop.set(RunStatus::Interrupted, fmt::format("interrupted in {}, after {} of {} samples",
+                                                   where(phase, phase_epoch), steps, n_train_));
+      break;
+    }
+    const std::size_t index = order_[steps];
+    dataset_.input(Split::Train, index, input_);
+    dataset_.target(Split::Train, index, target_);
+    if (shape_.regressor_dim > 0) dataset_.regressor(Split::Train, index, regressor_);
+    const StepStatus status = learner_.step(sample_, diagnostics_);
+    ++steps;
+    folded_.add(diagnostics_);
+    if (!observer_.observe(status, diagnostics_)) {
+      stop.set(RunStatus::Diverged, fmt::format("diverged (non-finite error or weights) in {}, at sample {} of the "
+                                                "epoch (training index {})",
+                                                where(phase, phase_epoch), steps - 1, index));
+      break;
+    }
+    ctx_.progress.update(samples_ + steps);
+  }
+  return steps;
+}
+
+void SupervisedTraining::evaluate(Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first,
+                                  std::size_t mse_first, const config::Phase& phase, int phase_epoch,
+                                  std::vector<MetricsTable::Cell>& row, EpochStop& stop) {
+  evaluator_.evaluate(learner_, dataset_, split, count);
+  for (std::size_t o = 0; o < outputs_.size(); ++o) {
+    if (accuracy_wanted) row[acc_first + o] = evaluator_.accuracy()(static_cast<Eigen::Index>(o));
+    row[mse_first + o] = evaluator_.mse()(static_cast<Eigen::Index>(o));
+  }
+  const std::string bad = first_non_finite(evaluator_.mse(), outputs_);
+  if (!bad.empty())
+    stop.set(RunStatus::Diverged, fmt::format("diverged: evaluation on the {} split after {} gave a non-finite MSE "
+                                              "for output '{}'",
+                                              to_string(split), where(phase, phase_epoch), bad));
+}
+
+EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_epoch) {
+  ++epoch_;
+  const auto epoch_start = Clock::now();
+  if (plan_.shuffle) shuffle_in_place(order_, rng_);
+  folded_.reset();
+  if (ctx_.progress.active())
+    ctx_.progress.set_label(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs));
+  EpochStop stop;
+  const std::size_t steps = train_epoch(phase, phase_epoch, stop);
+  const double train_seconds = seconds_since(epoch_start);
+  samples_ += steps;
+  PhaseTiming& timing = ctx_.summary.phase_timings[plan_.summary_prefix + phase.phase];
+  timing.samples += steps;
+  outcome_.steps += steps;
+
+  std::vector<MetricsTable::Cell> row(layout_.columns.size(), std::numeric_limits<double>::quiet_NaN());
+  row[0] = phase.phase;
+  row[1] = static_cast<double>(epoch_);
+  row[2] = static_cast<double>(phase_epoch);
+  row[3] = static_cast<double>(samples_);
+  bool evaluated = false;
+  if (stop.status == RunStatus::Completed) {
+    learner_.end_epoch();
+    if (epoch_ % plan_.evaluate_every == 0 || phase_epoch == phase.epochs) {
+      evaluated = true;
+      if (layout_.has_train)
+        evaluate(Split::Train, n_train_, layout_.has_accuracy, layout_.train_acc, layout_.train_mse, phase,
+                 phase_epoch, row, stop);
+      if (layout_.has_test)
+        evaluate(Split::Test, n_test_, layout_.has_accuracy, layout_.test_acc, layout_.test_mse, phase, phase_epoch,
+                 row, stop);
+    }
+  }
+  for (std::size_t i = 0; i < specs_.size(); ++i) row[layout_.diagnostics + i] = folded_.value(i);
+  const double epoch_seconds = seconds_since(epoch_start);
+  const double rate = train_seconds > 0 ? static_cast<double>(steps) / train_seconds : 0.0;
+  row[layout_.timing] = epoch_seconds;
+  row[layout_.timing + 1] = rate;
+  timing.seconds += epoch_seconds;
+  outcome_.metrics.append(std::move(row));
+  outcome_.metrics.write(ctx_.folder, plan_.metrics_file);
+  if (evaluated && stop.status == RunStatus::Completed)
+    last_evaluated_row_ = static_cast<std::ptrdiff_t>(outcome_.metrics.size()) - 1;
+  ctx_.log.info(epoch_line(phase, phase_epoch, epoch_, outcome_.metrics, layout_, epoch_seconds, rate));
+  return stop;
+}
+
+}  // namespace
+
+TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Dataset& dataset, const TrainingPlan& plan) {
+  check_schedule_phases(learner, plan.phases);
+  return SupervisedTraining(ctx, learner, dataset, plan).run();
 }
 
 }  // namespace colearn::host::run

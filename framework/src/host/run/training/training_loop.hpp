@@ -1,5 +1,5 @@
-// The supervised training loop (task: supervised), also used by the control task for its
-// offline pretraining / fine-tuning on collected data.
+// The supervised training loop: a run service of the tasks (host/tasks/): the supervised
+// task's whole run, the control task's offline pretraining / fine-tuning on collected data.
 //
 // Per epoch: a seeded Fisher-Yates shuffle (unless disabled), one learner.step() per
 // sample into preallocated buffers (no allocation per sample), diagnostics folded per
@@ -63,10 +63,5 @@ void check_schedule_phases(const Learner& learner, const std::vector<config::Pha
 /// evaluation) and interrupted runs return with that status (and ctx.summary.stop()
 /// called); colearn::Error from the plugins propagates.
 TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Dataset& dataset, const TrainingPlan& plan);
-
-/// The supervised task: builds the dataset and learner of ctx.experiment through the
-/// registry, sets the learner up with the experiment's seed and trains it per the
-/// schedule. Dispatched by the runner for `task: supervised`.
-void run_supervised_task(RunContext& ctx);
 
 }  // namespace colearn::host::run

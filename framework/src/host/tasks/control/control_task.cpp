@@ -1,14 +1,13 @@
-// task: control — (i) data collection around C1 with the true Jacobian, (ii) offline
-// training of the learner on that log (the runner's supervised loop: pretrain, finetune),
-// (iii) closed-loop tracking of C1 per mode (frozen, online), (iv) tracking and
-// chattering measures into summary.json, tracking CSVs and plots. docs/robot.md.
 #include "host/tasks/control/control_task.hpp"
 
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include "host/config/node.hpp"
 #include "host/tasks/control/chattering.hpp"
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
@@ -16,19 +15,66 @@
 #include "host/run/plots/plots.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
+#include "host/run/training/step_observer.hpp"
 #include "host/run/training/training_loop.hpp"
 
 namespace colearn::host::control {
 
 namespace {
 
+using Clock = std::chrono::steady_clock;
 using run::RunContext;
 using run::RunStatus;
+
+double seconds_since(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 nlohmann::json to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
   nlohmann::json out = nlohmann::json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));
   return out;
+}
+
+std::vector<double> to_std_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+const config::PluginChoice& plant_section(const config::Experiment& experiment) {
+  return experiment.plugin_section("plant");
+}
+const config::Node& control_section(const config::Experiment& experiment) { return experiment.settings("control"); }
+
+/// The control section read against the plant (joint counts), and the rules that tie the
+/// two: a 3-d task space, a chattering cutoff below the Nyquist frequency.
+ControlConfig checked_control(const config::Experiment& experiment, const Plant& plant) {
+  const PlantInfo info = plant.info();
+  if (info.task_dim != 3)
+    throw config::LocatedError(plant_section(experiment).plugin_where,
+                               fmt::format("task: control tracks a 3-d position; plant '{}' has task_dim {}",
+                                           plant_section(experiment).plugin, info.task_dim));
+  const config::Node& control = control_section(experiment);
+  const ControlConfig cfg = parse_control(control, info.joints);
+  const double dt = info.sample_period;
+  if (!(cfg.measures.cutoff_hz < 0.5 / dt)) {
+    const config::Node* at = control.find_path("measures.cutoff_hz");
+    throw config::LocatedError(at ? at->where : control.where,
+                               fmt::format("control.measures.cutoff_hz: expected below the Nyquist frequency {} Hz of "
+                                           "the plant's sample period {} s, got {}",
+                                           0.5 / dt, dt, cfg.measures.cutoff_hz));
+  }
+  return cfg;
+}
+
+bool wants(const ControlConfig& cfg, TrackMode mode) {
+  return std::find(cfg.track.modes.begin(), cfg.track.modes.end(), mode) != cfg.track.modes.end();
+}
+
+/// Online tracking updates the learner in its phase "online": it must have one.
+void check_online_phase(const config::Experiment& experiment, const ControlConfig& cfg, const Learner& learner) {
+  if (!wants(cfg, TrackMode::Online)) return;
+  const auto phases = learner.phases();
+  if (std::find(phases.begin(), phases.end(), "online") == phases.end())
+    throw config::LocatedError(experiment.learner.where,
+                               fmt::format("control.track.modes has online, but learner '{}' has no phase 'online' "
+                                           "(its phases: {})",
+                                           experiment.learner.plugin, fmt::join(phases, ", ")));
 }
 
 /// Mean and population std of the training rows' joint angles: the same statistics the
@@ -47,8 +93,6 @@ InputNormaliser training_normaliser(const CollectedLog& log, Eigen::Index joints
     if (!(out.std(j) > 1e-12)) out.std(j) = 1.0;
   return out;
 }
-
-std::vector<double> to_std_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
 void plot_tracking(RunContext& ctx, const std::string& mode, const std::string& csv, Eigen::Index joints) {
   run::PlotRequest error;
@@ -76,33 +120,17 @@ void plot_tracking(RunContext& ctx, const std::string& mode, const std::string& 
   }
 }
 
-}  // namespace
-
-void run_control_task(RunContext& ctx) {
-  using Clock = std::chrono::steady_clock;
-  const config::Experiment& experiment = ctx.experiment;
-  if (!experiment.plant)
-    throw config::LocatedError(experiment.resolved.where, "task: control needs a 'plant:' section");
-
-  // The plant and the control section (validated against the plant's joint count).
-  PluginPtr<Plant> plant = run::build_plugin<Plant>(*experiment.plant, ctx.registry, ctx.host, ctx.summary);
-  const PlantInfo info = plant->info();
-  const Eigen::Index r = info.joints;
-  if (info.task_dim != 3)
-    throw Error(fmt::format("task: control tracks a 3-d position; plant '{}' has task_dim {}", experiment.plant->plugin,
-                            info.task_dim));
-  const ControlConfig cfg = parse_control(experiment.control, r);
-  const double dt = info.sample_period;
-  if (!(cfg.measures.cutoff_hz < 0.5 / dt)) {
-    const config::Node* at = experiment.control.find_path("measures.cutoff_hz");
-    throw config::LocatedError(at ? at->where : experiment.control.where,
-                               fmt::format("control.measures.cutoff_hz: expected below the Nyquist frequency {} Hz of "
-                                           "the plant's sample period {} s, got {}",
-                                           0.5 / dt, dt, cfg.measures.cutoff_hz));
-  }
-
-  // C1 and the start pose on it.
+/// C1 and the start pose on it.
+struct Start {
   Circle circle;
+  Eigen::VectorXd q_start;
+};
+
+/// Throws colearn::Error when the inverse kinematics of x_d(0) fails (out of reach).
+Start start_on_circle(const Plant& plant, const ControlConfig& cfg) {
+  const Eigen::Index r = plant.info().joints;
+  Start start;
+  Circle& circle = start.circle;
   circle.radius = cfg.trajectory.radius;
   circle.period = cfg.trajectory.period;
   circle.plane = cfg.trajectory.plane;
@@ -111,156 +139,160 @@ void run_control_task(RunContext& ctx) {
   } else {
     Eigen::VectorXd x(3);
     Eigen::MatrixXd jacobian(3, r);
-    plant->kinematics(*cfg.trajectory.centre_from_q, x, jacobian);
+    plant.kinematics(*cfg.trajectory.centre_from_q, x, jacobian);
     circle.centre = Eigen::Vector3d(x(0), x(1), x(2));
   }
   Eigen::Vector3d x_start, v_start;
   circle.at(0.0, x_start, v_start);
   const Eigen::VectorXd guess = cfg.trajectory.ik_guess_q ? *cfg.trajectory.ik_guess_q : *cfg.trajectory.centre_from_q;
-  const Eigen::VectorXd q_start = inverse_kinematics(*plant, x_start, guess);
+  start.q_start = inverse_kinematics(plant, x_start, guess);
+  return start;
+}
+
+void log_start(RunContext& ctx, const Start& start) {
+  const Circle& circle = start.circle;
   ctx.log.info("C1: centre ({:.4f}, {:.4f}, {:.4f}) m, radius {} m, period {} s, plane {}; start q = [{}]",
                circle.centre(0), circle.centre(1), circle.centre(2), circle.radius, circle.period,
-               to_string(circle.plane), fmt::join(to_std_vector(q_start), ", "));
+               to_string(circle.plane), fmt::join(to_std_vector(start.q_start), ", "));
+}
 
-  // (i) Collection.
-  auto started = Clock::now();
+/// (i) Collection into cfg.collect.log in the run folder.
+CollectedLog collect_data(RunContext& ctx, Plant& plant, const Start& start, const ControlConfig& cfg) {
+  const auto started = Clock::now();
   CollectSetup collect;
-  collect.circle = circle;
-  collect.q_start = q_start;
+  collect.circle = start.circle;
+  collect.q_start = start.q_start;
   collect.config = cfg.collect;
   collect.feedback_gain = cfg.feedback_gain;
   collect.damping = cfg.damping;
   collect.seed = ctx.seed();
-  const CollectedLog log = collect_around_circle(*plant, collect, &ctx.interrupted);
+  CollectedLog log = collect_around_circle(plant, collect, &ctx.interrupted);
   ctx.folder.write_file_atomic(cfg.collect.log, to_csv(log.columns, log.rows));
-  ctx.summary.phase_timings["collect"] = {std::chrono::duration<double>(Clock::now() - started).count(),
-                                          static_cast<std::uint64_t>(log.rows.rows())};
+  ctx.summary.phase_timings["collect"] = {seconds_since(started), static_cast<std::uint64_t>(log.rows.rows())};
   ctx.log.info("collected {} samples ({} s) into {}", log.rows.rows(), cfg.collect.duration, cfg.collect.log);
-  if (log.interrupted) {
-    ctx.summary.stop(RunStatus::Interrupted, "interrupted during data collection");
-    return;
-  }
+  return log;
+}
 
-  // (ii) Offline training on the log, through the robot_log dataset.
-  const InputNormaliser normaliser = training_normaliser(log, r, cfg.collect.test_fraction);
+/// The collected log as a robot_log dataset, normalised by `normaliser`.
+PluginPtr<Dataset> offline_dataset(RunContext& ctx, const ControlConfig& cfg, const InputNormaliser& normaliser) {
   const PluginRecord& dataset_record = ctx.registry.require(PluginKind::Dataset, "robot_log");
   ctx.summary.plugins_used["dataset"] = &dataset_record;
   const Params dataset_params = make_params(dataset_record.params, {{"file", ctx.folder.file(cfg.collect.log)},
                                                                     {"test_fraction", cfg.collect.test_fraction},
                                                                     {"input_mean", to_std_vector(normaliser.mean)},
                                                                     {"input_std", to_std_vector(normaliser.std)}});
-  const PluginPtr<Dataset> dataset = ctx.registry.create<Dataset>(dataset_record, dataset_params, ctx.host);
+  PluginPtr<Dataset> dataset = ctx.registry.create<Dataset>(dataset_record, dataset_params, ctx.host);
   ctx.summary.dataset_description = dataset->info().description;
+  return dataset;
+}
 
-  PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
-  ProblemShape shape = run::problem_shape(dataset->info());
-  shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
-  learner->setup(shape, ctx.seed());
-  bool wants_online = false;
-  for (TrackMode m : cfg.track.modes) wants_online = wants_online || m == TrackMode::Online;
-  if (wants_online) {
-    const auto phases = learner->phases();
-    if (std::find(phases.begin(), phases.end(), "online") == phases.end())
-      throw config::LocatedError(experiment.learner.where,
-                                 fmt::format("control.track.modes has online, but learner '{}' has no phase 'online' "
-                                             "(its phases: {})",
-                                             experiment.learner.plugin, fmt::join(phases, ", ")));
+/// What one tracking mode measured, for summary.json's control.modes and the ratio.
+struct ModeResult {
+  double rms_error = 0.0;
+  bool measured = false;
+};
+
+/// Tracking and chattering measures of one mode's record into the summary.
+ModeResult record_measures(RunContext& ctx, const std::string& name, const TrackingRecord& record,
+                           const ControlConfig& cfg, const PlantInfo& info, const std::string& csv,
+                           nlohmann::json& modes_json) {
+  const double dt = info.sample_period;
+  const Eigen::Index r = info.joints;
+  const Eigen::Index skip = static_cast<Eigen::Index>(std::llround(cfg.measures.skip / dt));
+  const Eigen::Index used = record.steps_done - skip;
+  if (used < 3) return {};
+  const TrackingMeasures tracking = tracking_measures(record.rows.col(record.error_norm_column).tail(used));
+  const ChatteringMeasures chatter =
+      chattering_measures(record.rows.block(skip, record.first_command_column, used, r), dt, cfg.measures.cutoff_hz);
+  auto& final = ctx.summary.final_metrics;
+  final[name + "_rms_error"] = tracking.rms_error;
+  final[name + "_max_error"] = tracking.max_error;
+  final[name + "_chatter_d2"] = chatter.d2;
+  final[name + "_chatter_hf"] = chatter.hf;
+  for (Eigen::Index j = 0; j < r; ++j) {
+    final[fmt::format("{}_chatter_d2_q{}", name, j)] = chatter.d2_per_joint(j);
+    final[fmt::format("{}_chatter_hf_q{}", name, j)] = chatter.hf_per_joint(j);
   }
-  run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
-  plan.metrics_file = "offline_metrics.csv";
-  plan.summary_prefix = "offline_";
-  const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
-  if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
+  for (const char* measure : {"_rms_error", "_chatter_d2", "_chatter_hf"}) ctx.summary.headline.push_back(name + measure);
+  modes_json[name] = {{"steps", record.steps_done},       {"rms_error", tracking.rms_error},
+                      {"max_error", tracking.max_error},  {"chatter_d2", chatter.d2},
+                      {"chatter_hf", chatter.hf},         {"csv", csv}};
+  ctx.log.info("{} tracking: rms error {:.3g} m, max {:.3g} m, chatter d2 {:.3g} rad/s/step, hf share {:.3g}", name,
+               tracking.rms_error, tracking.max_error, chatter.d2, chatter.hf);
+  return {tracking.rms_error, true};
+}
 
-  // (iii) Tracking. Frozen never updates the weights, so it runs first and the online
-  // mode starts from exactly the same offline weights in the same learner.
-  std::vector<TrackMode> order;
-  for (TrackMode m : {TrackMode::Frozen, TrackMode::Online})
-    if (std::find(cfg.track.modes.begin(), cfg.track.modes.end(), m) != cfg.track.modes.end()) order.push_back(m);
+/// Everything the tracking stage needs, made by the stages before it.
+struct Tracking {
+  Plant& plant;
+  Learner& learner;
+  const InputNormaliser& normaliser;
+  const Start& start;
+  const ControlConfig& cfg;
+  PlantInfo info;
+};
+
+/// (iii) One mode's closed loop: its CSV, timing, certificates, plots and measures.
+/// False when the run stopped (interrupted, diverged).
+bool track_mode(RunContext& ctx, const Tracking& t, TrackMode mode, nlohmann::json& modes_json,
+                std::map<TrackMode, double>& rms_by_mode) {
+  const std::string name = to_string(mode);
+  if (mode == TrackMode::Online) t.learner.begin_phase("online");
+  TrackingSetup setup;
+  setup.circle = t.start.circle;
+  setup.q_start = t.start.q_start;
+  setup.duration = t.cfg.track.duration;
+  setup.feedback_gain = t.cfg.feedback_gain;
+  setup.damping = t.cfg.damping;
+  setup.mode = mode;
+  setup.learning_signal = t.cfg.track.learning_signal;
+  setup.seed = ctx.seed() + 1;  // a noise stream other than the collection's
+  const auto started = Clock::now();
+  const TrackingRecord record = track_circle(t.plant, t.learner, t.normaliser, setup, &ctx.interrupted);
+  const std::string csv = fmt::format("tracking_{}.csv", name);
+  ctx.folder.write_file_atomic(csv, to_csv(record.columns, record.rows));
+  ctx.summary.phase_timings["tracking_" + name] = {seconds_since(started),
+                                                  static_cast<std::uint64_t>(record.steps_done)};
+  run::merge_certificates(record.certificates, ctx.summary, "online_");
+  if (t.cfg.plots && ctx.experiment.output.plots) plot_tracking(ctx, name, csv, t.info.joints);
+  const ModeResult result = record_measures(ctx, name, record, t.cfg, t.info, csv, modes_json);
+  if (result.measured) rms_by_mode[mode] = result.rms_error;
+  if (record.interrupted) ctx.summary.stop(RunStatus::Interrupted, record.message);
+  else if (record.diverged) ctx.summary.stop(RunStatus::Diverged, record.message);
+  return !record.interrupted && !record.diverged;
+}
+
+nlohmann::json control_summary(const Tracking& t, const InputNormaliser& normaliser, const CollectedLog& log,
+                               nlohmann::json modes_json) {
+  const Circle& circle = t.start.circle;
+  return {{"plant", {{"joints", t.info.joint_names}, {"sample_period", t.info.sample_period}}},
+          {"circle",
+           {{"centre", to_json(circle.centre)},
+            {"radius", circle.radius},
+            {"period", circle.period},
+            {"plane", to_string(circle.plane)}}},
+          {"q_start", to_json(t.start.q_start)},
+          {"feedback_gain", t.cfg.feedback_gain},
+          {"damping", t.cfg.damping},
+          {"learning_signal", to_string(t.cfg.track.learning_signal)},
+          {"input_mean", to_json(normaliser.mean)},
+          {"input_std", to_json(normaliser.std)},
+          {"collected_samples", log.rows.rows()},
+          {"measures", {{"cutoff_hz", t.cfg.measures.cutoff_hz}, {"skip_s", t.cfg.measures.skip}}},
+          {"modes", std::move(modes_json)}};
+}
+
+/// (iii) and (iv): every mode, frozen first (it never updates the weights, so the online
+/// mode starts from exactly the same offline weights in the same learner), then the summary.
+void track_all(RunContext& ctx, const Tracking& t, const CollectedLog& log) {
   nlohmann::json modes_json = nlohmann::json::object();
   std::map<TrackMode, double> rms_by_mode;
-  const Eigen::Index skip = static_cast<Eigen::Index>(std::llround(cfg.measures.skip / dt));
-  for (TrackMode mode : order) {
-    const std::string name = to_string(mode);
-    if (mode == TrackMode::Online) learner->begin_phase("online");
-    TrackingSetup setup;
-    setup.circle = circle;
-    setup.q_start = q_start;
-    setup.duration = cfg.track.duration;
-    setup.feedback_gain = cfg.feedback_gain;
-    setup.damping = cfg.damping;
-    setup.mode = mode;
-    setup.learning_signal = cfg.track.learning_signal;
-    setup.seed = ctx.seed() + 1;  // a noise stream other than the collection's
-    started = Clock::now();
-    const TrackingRecord record = track_circle(*plant, *learner, normaliser, setup, &ctx.interrupted);
-    const std::string csv = fmt::format("tracking_{}.csv", name);
-    ctx.folder.write_file_atomic(csv, to_csv(record.columns, record.rows));
-    ctx.summary.phase_timings["tracking_" + name] = {std::chrono::duration<double>(Clock::now() - started).count(),
-                                                    static_cast<std::uint64_t>(record.steps_done)};
-    for (const run::CertificateRecord& c : record.certificates) {
-      run::CertificateRecord keyed = c;
-      keyed.name = "online_" + c.name;
-      ctx.summary.convergence[keyed.name] = keyed;
-    }
-    if (cfg.plots && experiment.output.plots) plot_tracking(ctx, name, csv, r);
-
-    const Eigen::Index used = record.steps_done - skip;
-    if (used >= 3) {
-      const TrackingMeasures tracking = tracking_measures(record.rows.col(record.error_norm_column).tail(used));
-      const ChatteringMeasures chatter =
-          chattering_measures(record.rows.block(skip, record.first_command_column, used, r), dt, cfg.measures.cutoff_hz);
-      auto& final = ctx.summary.final_metrics;
-      final[name + "_rms_error"] = tracking.rms_error;
-      final[name + "_max_error"] = tracking.max_error;
-      final[name + "_chatter_d2"] = chatter.d2;
-      final[name + "_chatter_hf"] = chatter.hf;
-      for (Eigen::Index j = 0; j < r; ++j) {
-        final[fmt::format("{}_chatter_d2_q{}", name, j)] = chatter.d2_per_joint(j);
-        final[fmt::format("{}_chatter_hf_q{}", name, j)] = chatter.hf_per_joint(j);
-      }
-      rms_by_mode[mode] = tracking.rms_error;
-      for (const char* measure : {"_rms_error", "_chatter_d2", "_chatter_hf"})
-        ctx.summary.headline.push_back(name + measure);
-      modes_json[name] = {{"steps", record.steps_done},
-                          {"rms_error", tracking.rms_error},
-                          {"max_error", tracking.max_error},
-                          {"chatter_d2", chatter.d2},
-                          {"chatter_hf", chatter.hf},
-                          {"csv", csv}};
-      ctx.log.info("{} tracking: rms error {:.3g} m, max {:.3g} m, chatter d2 {:.3g} rad/s/step, hf share {:.3g}", name,
-                   tracking.rms_error, tracking.max_error, chatter.d2, chatter.hf);
-    }
-    if (record.interrupted) {
-      ctx.summary.stop(RunStatus::Interrupted, record.message);
-      break;
-    }
-    if (record.diverged) {
-      ctx.summary.stop(RunStatus::Diverged, record.message);
-      break;
-    }
-  }
+  for (TrackMode mode : {TrackMode::Frozen, TrackMode::Online})
+    if (wants(t.cfg, mode) && !track_mode(ctx, t, mode, modes_json, rms_by_mode)) break;
   if (rms_by_mode.count(TrackMode::Frozen) && rms_by_mode.count(TrackMode::Online) && rms_by_mode[TrackMode::Frozen] > 0)
     ctx.summary.final_metrics["online_over_frozen_rms"] = rms_by_mode[TrackMode::Online] / rms_by_mode[TrackMode::Frozen];
-
-  ctx.summary.extra["control"] = {
-      {"plant", {{"joints", info.joint_names}, {"sample_period", dt}}},
-      {"circle",
-       {{"centre", to_json(circle.centre)},
-        {"radius", circle.radius},
-        {"period", circle.period},
-        {"plane", to_string(circle.plane)}}},
-      {"q_start", to_json(q_start)},
-      {"feedback_gain", cfg.feedback_gain},
-      {"damping", cfg.damping},
-      {"learning_signal", to_string(cfg.track.learning_signal)},
-      {"input_mean", to_json(normaliser.mean)},
-      {"input_std", to_json(normaliser.std)},
-      {"collected_samples", log.rows.rows()},
-      {"measures", {{"cutoff_hz", cfg.measures.cutoff_hz}, {"skip_s", cfg.measures.skip}}},
-      {"modes", modes_json}};
-
-  if (experiment.output.plots) {
+  ctx.summary.extra["control"] = control_summary(t, t.normaliser, log, std::move(modes_json));
+  if (ctx.experiment.output.plots) {
     for (const std::string& problem : run::plot_metrics(ctx.folder, "offline_metrics.csv")) {
       ctx.log.warn("plots: {}", problem);
       ctx.summary.warnings.push_back("plots: " + problem);
@@ -268,4 +300,86 @@ void run_control_task(RunContext& ctx) {
   }
 }
 
+void run_control(RunContext& ctx) {
+  const config::Experiment& experiment = ctx.experiment;
+  PluginPtr<Plant> plant = run::build_plugin<Plant>(plant_section(experiment), ctx.registry, ctx.host, ctx.summary);
+  const ControlConfig cfg = checked_control(experiment, *plant);
+  const Start start = start_on_circle(*plant, cfg);
+  log_start(ctx, start);
+  const CollectedLog log = collect_data(ctx, *plant, start, cfg);
+  if (log.interrupted) {
+    ctx.summary.stop(RunStatus::Interrupted, "interrupted during data collection");
+    return;
+  }
+
+  // (ii) Offline training on the log, through the robot_log dataset.
+  const PlantInfo info = plant->info();
+  const InputNormaliser normaliser = training_normaliser(log, info.joints, cfg.collect.test_fraction);
+  const PluginPtr<Dataset> dataset = offline_dataset(ctx, cfg, normaliser);
+  PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
+  check_online_phase(experiment, cfg, *learner);
+  ProblemShape shape = run::problem_shape(dataset->info());
+  shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
+  learner->setup(shape, ctx.seed());
+  run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
+  plan.metrics_file = "offline_metrics.csv";
+  plan.summary_prefix = "offline_";
+  const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
+  if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
+  track_all(ctx, Tracking{*plant, *learner, normaliser, start, cfg, info}, log);
+}
+
+class ControlTask final : public tasks::Task {
+ public:
+  const config::TaskSchema& schema() const override {
+    static const config::TaskSchema schema{"control", false, false, {{"plant", PluginKind::Plant}}, {"control"}};
+    return schema;
+  }
+  std::string summary() const override {
+    return "data collection on a plant, offline training, closed-loop tracking (frozen, online)";
+  }
+  void validate(const config::Experiment& experiment, tasks::ValidationContext& context) const override;
+  void run(RunContext& ctx) const override { run_control(ctx); }
+};
+
+void ControlTask::validate(const config::Experiment& experiment, tasks::ValidationContext& context) const {
+  // The control task collects its own data (robot_log); a dataset section is optional.
+  if (!experiment.dataset.plugin.empty())
+    run::resolve_plugin(experiment.dataset, PluginKind::Dataset, context.registry, context.host);
+  context.registry.require(PluginKind::Dataset, "robot_log");
+  PluginPtr<Learner> learner = tasks::validate_learner(experiment, context);
+  const config::PluginChoice& plant_choice = plant_section(experiment);
+  const run::ResolvedPlugin plant = run::resolve_plugin(plant_choice, PluginKind::Plant, context.registry, context.host);
+  const std::string control_text = config::to_yaml(control_section(experiment));
+  if (!context.first_time(tasks::section_text(plant_choice) + control_text)) return;
+  const auto made = run::create_plugin<Plant>(plant, plant_choice, context.registry, context.host);
+  const ControlConfig cfg = checked_control(experiment, *made);
+  try {
+    start_on_circle(*made, cfg);
+  } catch (const config::LocatedError&) {
+    throw;
+  } catch (const Error& error) {
+    throw config::LocatedError(control_section(experiment).find("trajectory")->where,
+                               fmt::format("control.trajectory: {}", error.what()));
+  }
+  if (!wants(cfg, TrackMode::Online) || !context.first_time(tasks::section_text(experiment.learner) + "online")) return;
+  if (!learner) {  // an earlier point built the same learner for other checks
+    const run::ResolvedPlugin resolved =
+        run::resolve_plugin(experiment.learner, PluginKind::Learner, context.registry, context.host);
+    learner = run::create_plugin<Learner>(resolved, experiment.learner, context.registry, context.host);
+  }
+  check_online_phase(experiment, cfg, *learner);
+}
+
+}  // namespace
+
 }  // namespace colearn::host::control
+
+namespace colearn::host::tasks {
+
+const Task& control_task() {
+  static const control::ControlTask task;
+  return task;
+}
+
+}  // namespace colearn::host::tasks

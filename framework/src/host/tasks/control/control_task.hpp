@@ -1,15 +1,14 @@
-// The closed-loop control task (task: control): offline training on data collected from
-// the plant, then tracking with frozen or online-updated weights (SPEC.md 6). Owned by the
-// control-loop engineer; the runner dispatches `task: control` here.
+// task: control — (i) data collection around C1 with the true Jacobian, (ii) offline
+// training of the learner on that log (the supervised training loop: pretrain, finetune),
+// (iii) closed-loop tracking of C1 per mode (frozen, online), (iv) tracking and
+// chattering measures into summary.json, tracking CSVs and plots (SPEC.md 6, docs/robot.md).
+// Everything robot-specific of the host lives in this folder.
 #pragma once
 
-#include "host/run/run_context.hpp"
+#include "host/tasks/task.hpp"
 
-namespace colearn::host::control {
+namespace colearn::host::tasks {
 
-/// Runs the experiment's control task in `ctx` (plugins from ctx.registry, files into
-/// ctx.folder, results into ctx.summary). Returns normally when interrupted or diverged
-/// (with ctx.summary.stop() called); throws colearn::Error on failure.
-void run_control_task(run::RunContext& ctx);
+const Task& control_task();
 
-}  // namespace colearn::host::control
+}  // namespace colearn::host::tasks

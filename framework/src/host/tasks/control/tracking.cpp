@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "colearn/error.hpp"
+#include "host/run/training/step_observer.hpp"
 
 namespace colearn::host::control {
 
@@ -55,12 +56,10 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
   for (Eigen::Index j = 0; j < r; ++j) record.columns.push_back(fmt::format("q_dot_cmd{}", j));
   const std::vector<DiagnosticSpec>& specs = learner.diagnostics();
   const Eigen::Index first_diagnostic = static_cast<Eigen::Index>(record.columns.size());
-  if (online) {
-    for (const DiagnosticSpec& spec : specs) {
-      record.columns.push_back(spec.name);
-      if (spec.certificate) record.certificates.push_back(run::CertificateRecord{spec.name});
-    }
-  }
+  if (online)
+    for (const DiagnosticSpec& spec : specs) record.columns.push_back(spec.name);
+  // Frozen tracking takes no learner step: no certificate to watch, only the interrupt.
+  run::StepObserver observer(online ? specs : std::vector<DiagnosticSpec>{}, interrupted);
 
   // Every buffer of the loop, sized once.
   record.rows.setZero(steps, static_cast<Eigen::Index>(record.columns.size()));
@@ -77,7 +76,7 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
   plant.reset(setup.q_start, setup.seed);
   plant.measure(now);
   for (Eigen::Index k = 0; k < steps; ++k) {
-    if (interrupted && interrupted->load(std::memory_order_relaxed)) {
+    if (observer.interrupt_requested()) {
       record.interrupted = true;
       record.message = fmt::format("interrupted at tracking step {} of {}", k, steps);
       break;
@@ -115,10 +114,7 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
       const TrainingSample sample(input, next.x_dot, signal, &eps);
       const StepStatus status = learner.step(sample, diagnostics);
       row.segment(first_diagnostic, diagnostics.size()) = diagnostics.transpose();
-      std::size_t c = 0;
-      for (std::size_t i = 0; i < specs.size(); ++i)
-        if (specs[i].certificate) record.certificates[c++].observe(diagnostics(static_cast<Eigen::Index>(i)));
-      if (status == StepStatus::NonFinite) {
+      if (!observer.observe(status, diagnostics)) {
         record.diverged = true;
         record.message = fmt::format("online tracking: the learner's update became non-finite at t = {} s", t);
         break;
@@ -127,6 +123,7 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
     std::swap(now, next);
   }
   record.rows.conservativeResize(record.steps_done, Eigen::NoChange);
+  record.certificates = observer.certificates();
   return record;
 }
 

@@ -1,0 +1,76 @@
+#include "host/tasks/supervised/supervised_task.hpp"
+
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "host/config/node.hpp"
+#include "host/run/plugins/plugin_build.hpp"
+#include "host/run/training/training_loop.hpp"
+
+namespace colearn::host::tasks {
+
+namespace {
+
+class SupervisedTask final : public Task {
+ public:
+  const config::TaskSchema& schema() const override {
+    static const config::TaskSchema schema{"supervised", true, true, {}, {}};
+    return schema;
+  }
+  std::string summary() const override { return "a learner trained on a dataset, phase by phase"; }
+
+  void validate(const config::Experiment& experiment, ValidationContext& context) const override {
+    const run::ResolvedPlugin dataset =
+        run::resolve_plugin(experiment.dataset, PluginKind::Dataset, context.registry, context.host);
+    // Built (its files opened and read) so that a missing or malformed data file is
+    // refused here, before any run folder exists; once per distinct dataset section.
+    if (context.first_time(section_text(experiment.dataset))) {
+      try {
+        run::create_plugin<Dataset>(dataset, experiment.dataset, context.registry, context.host);
+      } catch (const config::LocatedError&) {
+        throw;
+      } catch (const run::PluginConfigError&) {
+        throw;  // located at the parameter already
+      } catch (const Error& error) {
+        throw config::LocatedError(experiment.dataset.where, fmt::format("dataset: {}", error.what()));
+      }
+    }
+    validate_learner(experiment, context);
+  }
+
+  void run(run::RunContext& ctx) const override;
+};
+
+void SupervisedTask::run(run::RunContext& ctx) const {
+  const config::Experiment& experiment = ctx.experiment;
+  auto dataset = run::build_plugin<Dataset>(experiment.dataset, ctx.registry, ctx.host, ctx.summary);
+  const DatasetInfo info = dataset->info();
+  ctx.summary.dataset_description = info.description;
+  ctx.log.info("dataset {}: {}", experiment.dataset.plugin, info.description);
+  auto learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
+  learner->setup(run::problem_shape(info), experiment.seed);
+  ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
+               experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
+               experiment.seed);
+
+  // Headline: how well each output does on held-out data (train data if there is no test split).
+  const char* split = dataset->size(Split::Test) > 0 ? "test_" : "train_";
+  for (const std::string& output : learner->output_names())
+    ctx.summary.headline.push_back(fmt::format("{}{}{}", split, info.num_classes > 0 ? "acc_" : "mse_", output));
+  const run::TrainingOutcome outcome =
+      run::train_supervised(ctx, *learner, *dataset, run::TrainingPlan::from_experiment(experiment));
+  if (outcome.status == run::RunStatus::Diverged) return;  // NaN weights are not worth keeping
+  std::ostringstream weights;
+  learner->save(weights);
+  if (!weights.str().empty()) ctx.folder.write_file_atomic("weights.txt", weights.str());
+}
+
+}  // namespace
+
+const Task& supervised_task() {
+  static const SupervisedTask task;
+  return task;
+}
+
+}  // namespace colearn::host::tasks

@@ -1,0 +1,17 @@
+# A control task without its plant.
+# refused with: missing required key 'plant'
+name: control_no_plant
+task: control
+seed: 3
+learner:
+  plugin: collaborative
+  params:
+    hidden: [4, 8, 8]
+schedule:
+  phases:
+    - {phase: pretrain, epochs: 1}
+output: {plots: false}
+control:
+  trajectory: {centre_from_q: [0.0, -1.2, 1.5], radius: 0.1, period: 10.0, plane: xz}
+  collect: {duration: 2.0, perturbation: 0.1}
+  track: {duration: 2.0, modes: [frozen, online]}
