@@ -267,7 +267,8 @@ TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sw
 }
 
 TEST_CASE("a sweep whose points fail or diverge says so even with --quiet", "[cli][sweep]") {
-  // Point 2 reads a labels file as its images (a load failure), point 3 diverges.
+  // Point 2 reads a labels file as its images: validation opens every grid cell's dataset,
+  // so the whole sweep is refused before any point runs, and nothing is written.
   Project p(R"(sweep:
   grid:
     dataset.params.train_images: [train-images, train-labels]
@@ -275,12 +276,9 @@ TEST_CASE("a sweep whose points fail or diverge says so even with --quiet", "[cl
 )");
   const Result r = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.loss=squared_error",
                                        "learner.params.output_activation=identity"});
-  CHECK(r.exit_code == 1);
-  CHECK_THAT(r.err, Catch::Contains("sweep finished: 4 point(s): 1 completed, 1 diverged, 2 failed"));
-  CHECK_THAT(r.err, Catch::Contains("first point not completed: 002-dataset.params.train_images=train-images-"
-                                    "learner.params.learning_rate=1e30 diverged: diverged"));
-  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 2);  // nothing else: --quiet
-  CHECK(fs::is_directory(r.last_line()));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.err, Catch::Contains("dataset: idx:") && Catch::Contains("train-labels"));
+  CHECK((!fs::exists(p.runs) || fs::is_empty(p.runs)));
 
   // Only diverged points: still reported; diverged runs are results, so the exit is 0.
   const Result d = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.loss=squared_error",

@@ -192,7 +192,7 @@ TEST_CASE("overrides: a typo in a new key is caught by validation with a suggest
   const Node root = compose(exp, {"seed=4", "lerner.plugin=other"});
   const LocatedError e = located_error([&] { parse_experiment(root, exp); });
   CHECK(e.where().str() == "<command line>:2");
-  CHECK(e.message() == "unknown key 'lerner'; did you mean 'learner'?");
+  CHECK_THAT(e.message(), Catch::StartsWith("unknown key 'lerner'; did you mean 'learner'?; known: "));
   CHECK(parse_experiment(compose(exp, {"seed=4"}), exp).seed == 4);
 }
 

@@ -126,20 +126,21 @@ TEST_CASE("experiment: unknown keys are located and get a suggestion", "[config]
   const std::string file = tmp.file("exp.yaml");
   const LocatedError top = parse_error(tmp, minimal(tmp) + "lerner: {plugin: x}\n");
   CHECK(top.where().str() == file + ":2:1");
-  CHECK(top.message() == "unknown key 'lerner'; did you mean 'learner'?");
+  CHECK_THAT(top.message(), Catch::StartsWith("unknown key 'lerner'; did you mean 'learner'?; known: name, "));
 
   const LocatedError nested = parse_error(tmp, minimal(tmp) + "evaluation: {every_epoch: 2}\n");
   CHECK(nested.where().str() == file + ":2:14");
-  CHECK(nested.message() == "evaluation: unknown key 'every_epoch'; did you mean 'every_epochs'?");
+  CHECK(nested.message() == "evaluation: unknown key 'every_epoch'; did you mean 'every_epochs'?; known: train_metrics, "
+                           "every_epochs");
 
   const LocatedError far = parse_error(tmp, minimal(tmp) + "zzz: 1\n");
-  CHECK_THAT(far.message(), Catch::StartsWith("unknown key 'zzz'; expected one of: name, description, seed"));
+  CHECK_THAT(far.message(), Catch::StartsWith("unknown key 'zzz'; known: name, description, seed"));
 
   const LocatedError phase = parse_error(tmp,
                                          "dataset: {plugin: idx}\nlearner: {plugin: c}\n"
                                          "schedule:\n  phases:\n    - {phase: a, epoch: 2}\n");
   CHECK(phase.where().str() == file + ":5:18");
-  CHECK(phase.message() == "schedule.phases[0]: unknown key 'epoch'; did you mean 'epochs'?");
+  CHECK(phase.message() == "schedule.phases[0]: unknown key 'epoch'; did you mean 'epochs'?; known: phase, epochs");
 }
 
 TEST_CASE("experiment: wrong types name the key and what was expected", "[config][experiment]") {
@@ -151,15 +152,15 @@ TEST_CASE("experiment: wrong types name the key and what was expected", "[config
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {shuffle: yes}\n"),
                     Catch::EndsWith("schedule.shuffle: expected true or false, got 'yes'"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "learner: [a]\n"),
-                    Catch::Contains("learner: expected a map with keys plugin, params, got a list"));
+                    Catch::Contains("learner: expected a map of parameters (known: plugin, params), got a list"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "learner: {params: 3}\n"),
                     Catch::Contains("learner.params: expected a map of parameters, got '3'"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "name: [a]\n"),
                     Catch::Contains("name: expected a string, got a list"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "plugin_path: lib\n"),
-                    Catch::Contains("plugin_path: expected a list of folders"));
+                    Catch::Contains("plugin_path: expected a list, got"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {phases: [train]}\n"),
-                    Catch::Contains("schedule.phases[0]: expected a map with keys phase, epochs, got 'train'"));
+                    Catch::Contains("schedule.phases[0]: expected a map {phase: NAME, epochs: N}, got 'train'"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {phases: [{phase: a, epochs: 1.5}]}\n"),
                     Catch::Contains("schedule.phases[0].epochs: expected an integer"));
 }
@@ -169,13 +170,13 @@ TEST_CASE("experiment: out-of-range values are rejected", "[config][experiment]"
   const std::string file = tmp.file("exp.yaml");
   const LocatedError seed = parse_error(tmp, minimal(tmp) + "seed: -1\n");
   CHECK(seed.where().str() == file + ":2:7");
-  CHECK(seed.message() == "seed: expected an integer >= 0, got -1");
+  CHECK(seed.message() == "seed: expected an integer in [0, inf), got -1");
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "evaluation: {every_epochs: 0}\n"),
-                    Catch::Contains("evaluation.every_epochs: expected an integer >= 1, got 0"));
+                    Catch::Contains("evaluation.every_epochs: expected an integer in [1, inf), got 0"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {limit_train: -5}\n"),
-                    Catch::Contains("schedule.limit_train: expected an integer >= 0, got -5"));
+                    Catch::Contains("schedule.limit_train: expected an integer in [0, inf), got -5"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {phases: [{phase: a, epochs: -1}]}\n"),
-                    Catch::Contains("schedule.phases[0].epochs: expected an integer >= 0, got -1"));
+                    Catch::Contains("schedule.phases[0].epochs: expected an integer in [0, inf), got -1"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "schedule: {phases: []}\n"),
                     Catch::Contains("schedule.phases: expected a non-empty list"));
   const LocatedError task = parse_error(tmp, minimal(tmp) + "task: supervized\n");
@@ -239,7 +240,7 @@ TEST_CASE("experiment: sweep grid keys must exist in the composed config", "[con
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "sweep: {grid: {learner.plugin: []}}\n"),
                     Catch::Contains("sweep.grid.learner.plugin: expected a non-empty list of values"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "sweep: {seeds: [1, -2]}\n"),
-                    Catch::Contains("sweep.seeds[1]: expected an integer >= 0, got -2"));
+                    Catch::Contains("sweep.seeds[1]: expected a list of integers in [0, inf), got -2"));
   CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "sweep: {grids: {}}\n"),
                     Catch::Contains("sweep: unknown key 'grids'; did you mean 'grid'?"));
   // A key added by an override can be swept.

@@ -11,6 +11,7 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/experiment.hpp"
+#include "host/config/host_sections.hpp"
 #include "host/tasks/control/kinematics_command.hpp"
 #include "host/plugin/listing.hpp"
 #include "host/plugin/registry.hpp"
@@ -71,13 +72,22 @@ const Verb kVerbs[] = {
                with (config hash in manifest.json).
 )"},
     {"validate", "FILE [KEY=VALUE ...] [-m]", "Checks an experiment without running it.",
-     R"(  Composes and checks FILE, its overrides (as for run) and its plugins' parameters without
-  loading data. Prints "FILE: ok" (exit 0) or the first error as FILE:LINE:COL (exit 2).
+     R"(  Composes and checks FILE and its overrides (as for run), then makes every check the
+  task makes before its first step (plugins' parameters and constructors, data files, the
+  task's own rules), writing nothing. Prints "FILE: ok" (exit 0) or the first error as
+  FILE:LINE:COL (exit 2); `run` refuses the same files with the same message.
   -m, --multirun: accept sweep overrides (KEY=a,b,c) and check every point.
 )"},
     {"plugins", "[--json]", "Lists the plugins found, their parameters and defaults.",
      R"(  Lists every plugin found on the search path with its parameters, types, ranges and
   defaults, and the libraries refused with the reason. --json: the same as JSON.
+)"},
+    {"keys", "[--json]", "Lists the experiment file's own keys (the host's and each task's sections).",
+     R"(  Lists every section of an experiment file that the host reads itself (the top level,
+  schedule, evaluation, output, sweep, and each task's settings such as control:) with its
+  keys, types, ranges and defaults, as `colearn plugins` lists a plugin's parameters. Keys
+  marked "read by hand" hold lists of maps or plugin sections (docs/experiments.md).
+  --json: the same as JSON.
 )"},
     {"report", "PATH... [--metrics LIST] [--at WHEN] [--sort COLUMN] [--format md|csv|json] [--reference FILE]",
      "Compares runs: the keys that differ between them and their headline metrics.",
@@ -238,6 +248,37 @@ int command_plugins(const std::vector<std::string>& args) {
   return 0;
 }
 
+int command_keys(const std::vector<std::string>& args) {
+  bool json = false;
+  for (const std::string& a : args) {
+    if (a == "--json") json = true;
+    else throw UsageError(fmt::format("keys: unknown argument '{}'", a));
+  }
+  std::vector<colearn::host::config::HostSection> sections;
+  for (const auto* section : colearn::host::config::host_sections()) sections.push_back(*section);
+  for (const colearn::host::tasks::Task* task : colearn::host::tasks::all())
+    for (colearn::host::config::HostSection section : task->settings()) {
+      section.summary += fmt::format(" (task: {})", task->schema().name);
+      sections.push_back(std::move(section));
+    }
+  nlohmann::json listing = nlohmann::json::array();
+  std::string text;
+  for (const auto& section : sections) {
+    nlohmann::json keys = nlohmann::json::array();
+    text += fmt::format("{}: {}\n", section.name.empty() ? "(top level)" : section.name, section.summary);
+    for (const auto& spec : section.specs) {
+      text += "    " + colearn::host::parameter_line(spec) + "\n";
+      keys.push_back(colearn::host::parameter_json(spec));
+    }
+    for (const auto& key : section.structured) text += fmt::format("    {}: read by hand\n", key);
+    listing.push_back({{"section", section.name}, {"summary", section.summary}, {"keys", std::move(keys)},
+                       {"structured", section.structured}});
+  }
+  if (json) fmt::print("{}\n", listing.dump(2));
+  else fmt::print("{}", text);
+  return 0;
+}
+
 int command_report(const std::vector<std::string>& args) {
   run::ReportOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -296,6 +337,7 @@ int dispatch(const std::vector<std::string>& argv) {
   if (command == "sweep") return command_sweep(args);
   if (command == "validate") return command_validate(args);
   if (command == "plugins") return command_plugins(args);
+  if (command == "keys") return command_keys(args);
   if (command == "report") return command_report(args);
   if (command == "kinematics") return colearn::host::control::run_kinematics_command(args);
   throw UsageError(fmt::format("unknown command '{}'; try 'colearn help'", command));

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "host/config/host_sections.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/resolve.hpp"
 #include "host/config/suggest.hpp"
@@ -142,6 +143,10 @@ struct Composer {
   Node load_counted(const fs::path& file, const SourceLocation& included_from);
 
   Node compose_file(const fs::path& file, const SourceLocation& included_from);
+  /// A `defaults:` file item resolved next to `file` (with ".yaml" added if needed).
+  fs::path default_file(const Node& item, const fs::path& file, const std::string& item_key) const;
+  /// A `group: option` item composed and wrapped under its group; nothing for `group: null`.
+  std::optional<Node> group_default(const Node& item, const std::string& item_key);
   fs::path find_group_file(const std::string& group, const std::string& option, const SourceLocation& where) const;
 };
 
@@ -216,6 +221,50 @@ Node Composer::load_counted(const fs::path& file, const SourceLocation& included
   return root;
 }
 
+fs::path Composer::default_file(const Node& item, const fs::path& file, const std::string& item_key) const {
+  fs::path path = fs::path(item.scalar);
+  if (path.is_relative()) path = file.parent_path() / path;
+  if (!is_file(path, item.where) && path.extension() != ".yaml") {
+    fs::path with_extension = path;
+    with_extension += ".yaml";
+    if (is_file(with_extension, item.where)) path = with_extension;
+  }
+  if (!is_file(path, item.where)) {
+    const std::string looked = limits::excerpt(path.string());
+    throw LocatedError(item.where, fmt::format("{}: no such file '{}' (looked for {}{})", item_key,
+                                               limits::excerpt(item.scalar), looked,
+                                               path.extension() == ".yaml" ? "" : " and " + looked + ".yaml"));
+  }
+  return path.lexically_normal();
+}
+
+std::optional<Node> Composer::group_default(const Node& item, const std::string& item_key) {
+  const std::string& group = item.entries[0].first;
+  const Node& option_node = item.entries[0].second;
+  const SourceLocation key_at = item.key_where.empty() ? item.where : item.key_where[0];
+  std::string option;
+  SourceLocation option_at = option_node.where;
+  auto over = group_overrides.find(group);
+  if (over != group_overrides.end()) {
+    over->second.used = true;
+    option = over->second.option;
+    option_at = over->second.where;
+  } else if (option_node.is_null()) {
+    return std::nullopt;  // `group: null` selects nothing (as in Hydra)
+  } else {
+    if (!option_node.is_scalar())
+      throw LocatedError(option_node.where, fmt::format("{}: expected an option name for group '{}', got {}",
+                                                        item_key, group, option_node.describe()));
+    option = option_node.scalar;
+  }
+  Node content = compose_file(find_group_file(group, option, option_at), option_at);
+  Node wrapped;
+  wrapped.kind = Node::Kind::Map;
+  wrapped.where = item.where;
+  wrapped.set(group, std::move(content), key_at);
+  return wrapped;
+}
+
 Node Composer::compose_file(const fs::path& file, const SourceLocation& included_from) {
   const fs::path canonical = resolved_path(file);
   for (std::size_t i = 0; i < chain.size(); ++i) {
@@ -257,45 +306,9 @@ Node Composer::compose_file(const fs::path& file, const SourceLocation& included
         self_merged = true;
         continue;
       }
-      fs::path path = fs::path(item.scalar);
-      if (path.is_relative()) path = file.parent_path() / path;
-      if (!is_file(path, item.where) && path.extension() != ".yaml") {
-        fs::path with_extension = path;
-        with_extension += ".yaml";
-        if (is_file(with_extension, item.where)) path = with_extension;
-      }
-      if (!is_file(path, item.where)) {
-        const std::string looked = limits::excerpt(path.string());
-        throw LocatedError(item.where, fmt::format("{}: no such file '{}' (looked for {}{})", item_key,
-                                                   limits::excerpt(item.scalar), looked,
-                                                   path.extension() == ".yaml" ? "" : " and " + looked + ".yaml"));
-      }
-      merge_into(result, compose_file(path.lexically_normal(), item.where));
+      merge_into(result, compose_file(default_file(item, file, item_key), item.where));
     } else if (item.is_map() && item.entries.size() == 1) {
-      const std::string& group = item.entries[0].first;
-      const Node& option_node = item.entries[0].second;
-      const SourceLocation key_at = item.key_where.empty() ? item.where : item.key_where[0];
-      std::string option;
-      SourceLocation option_at = option_node.where;
-      auto over = group_overrides.find(group);
-      if (over != group_overrides.end()) {
-        over->second.used = true;
-        option = over->second.option;
-        option_at = over->second.where;
-      } else if (option_node.is_null()) {
-        continue;  // `group: null` selects nothing (as in Hydra)
-      } else {
-        if (!option_node.is_scalar())
-          throw LocatedError(option_node.where, fmt::format("{}: expected an option name for group '{}', got {}",
-                                                            item_key, group, option_node.describe()));
-        option = option_node.scalar;
-      }
-      Node content = compose_file(find_group_file(group, option, option_at), option_at);
-      Node wrapped;
-      wrapped.kind = Node::Kind::Map;
-      wrapped.where = item.where;
-      wrapped.set(group, std::move(content), key_at);
-      merge_into(result, wrapped);
+      if (std::optional<Node> wrapped = group_default(item, item_key)) merge_into(result, *wrapped);
     } else {
       throw LocatedError(item.where, fmt::format("{}: expected a file path or a single 'group: option' pair, got {}",
                                                  item_key, item.describe()));
@@ -654,59 +667,51 @@ Node with_values(const Node& root, const std::vector<std::pair<std::string, Node
 
 namespace {
 
-/// A map section with a fixed set of keys: unknown keys are errors with a suggestion.
+/// A host section read against its declaration (host_sections.hpp): unknown keys, types
+/// and ranges are refused by read_section, as a plugin's params are; the structured keys
+/// are left to get().
 class Section {
  public:
-  Section(const Node* node, std::string path, std::vector<std::string> known)
-      : node_(node), path_(std::move(path)), known_(std::move(known)) {
-    if (node_ && node_->is_null()) node_ = nullptr;
-    if (node_ && !node_->is_map())
-      throw LocatedError(node_->where,
-                         fmt::format("{}: expected a map with keys {}, got {}", path_, join_names(known_),
-                                     node_->describe()));
-    if (!node_) return;
-    for (std::size_t i = 0; i < node_->entries.size(); ++i) {
-      const std::string& key = node_->entries[i].first;
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      const SourceLocation& at = i < node_->key_where.size() ? node_->key_where[i] : node_->where;
-      const std::string suggestion = did_you_mean(key, known_);
-      throw LocatedError(at, fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ", key,
-                                         suggestion.empty() ? "; expected one of: " + join_names(known_)
-                                                            : suggestion));
-    }
-  }
+  Section(const Node* node, const HostSection& declared, std::string path)
+      : node_(node && !node->is_null() ? node : nullptr),
+        path_(std::move(path)),
+        params_(read_section(declared.specs, node_, path_, declared.structured)) {}
 
+  const Params& params() const { return params_; }
+  bool given(const std::string& key) const { return was_given(params_, key); }
+  /// The node of a key (structured or not); nullptr if absent.
   const Node* get(const std::string& key) const { return node_ ? node_->find(key) : nullptr; }
-  std::string key_path(const std::string& key) const { return join_key(path_, key); }
   bool present() const { return node_ != nullptr; }
 
   [[noreturn]] void missing(const std::string& key, const std::string& why, const SourceLocation& fallback) const {
     throw LocatedError(node_ ? node_->where : fallback,
                        fmt::format("{}missing required key '{}' ({})", path_.empty() ? "" : path_ + ": ", key, why));
   }
+  /// A non-empty string key ("name", "output.dir").
+  std::string non_empty(const std::string& key, const std::string& what) const {
+    const std::string& value = params_.get_string(key);
+    if (value.empty() && given(key))
+      throw LocatedError(get(key)->where, fmt::format("{}: expected {}, got ''", join_key(path_, key), what));
+    return value;
+  }
 
  private:
   const Node* node_;
   std::string path_;
-  std::vector<std::string> known_;
+  Params params_;
 };
+
+const HostSection& plugin_choice_section() {
+  static const HostSection section{"", "a plugin section", {ParamSpec::string("plugin", "", "the plugin's name")},
+                                   {"params"}};
+  return section;
+}
 
 std::string read_string(const Node& node, const std::string& path) {
   return at_key(path, [&]() -> std::string {
     if (node.is_scalar()) return node.scalar;
     throw LocatedError(node.where, "expected a string, got " + node.describe());
   });
-}
-
-long long read_int(const Node& node, const std::string& path, long long min) {
-  const long long value = at_key(path, [&] { return node.as_int(); });
-  if (value < min)
-    throw LocatedError(node.where, fmt::format("{}: expected an integer >= {}, got {}", path, min, node.scalar));
-  return value;
-}
-
-bool read_bool(const Node& node, const std::string& path) {
-  return at_key(path, [&] { return node.as_bool(); });
 }
 
 // A relative path is taken relative to the file that wrote it (command-line values: the
@@ -720,31 +725,6 @@ std::string resolve_path(const std::string& value, const SourceLocation& where) 
   std::error_code ec;
   const fs::path absolute = fs::absolute(path, ec);
   return (ec ? path : absolute).lexically_normal().string();
-}
-
-PluginChoice read_plugin_choice(const Node& node, const std::string& section, PluginKind kind) {
-  PluginChoice choice;
-  choice.section = section;
-  choice.kind = kind;
-  choice.where = node.where;
-  choice.plugin_where = node.where;
-  const Section keys(&node, section, {"plugin", "params"});
-  if (const Node* plugin = keys.get("plugin")) {
-    choice.plugin_where = plugin->where;
-    choice.plugin = read_string(*plugin, keys.key_path("plugin"));
-    if (choice.plugin.empty()) throw LocatedError(plugin->where, section + ".plugin: expected a plugin name, got ''");
-  } else {
-    keys.missing("plugin", "the name of the " + section + " plugin to use", node.where);
-  }
-  if (const Node* params = keys.get("params")) {
-    if (!params->is_map() && !params->is_null())
-      throw LocatedError(params->where,
-                         fmt::format("{}.params: expected a map of parameters, got {}", section, params->describe()));
-    choice.params = *params;
-  } else {
-    choice.params.where = node.where;
-  }
-  return choice;
 }
 
 // The deepest existing map along `dotted` and its keys, for a "did you mean" on sweep keys.
@@ -788,7 +768,7 @@ void check_sweep_size(const Sweep& sweep) {
 Sweep read_sweep(const Node& node, const Node& root) {
   Sweep sweep;
   sweep.where = node.where;
-  const Section keys(&node, "sweep", {"grid", "seeds", "labels"});
+  const Section keys(&node, sweep_section(), "sweep");
   if (const Node* grid = keys.get("grid"); grid && !grid->is_map() && !grid->is_null())
     throw LocatedError(grid->where, "sweep.grid: expected a map of dotted config keys to lists of values, got " +
                                         grid->describe());
@@ -845,13 +825,11 @@ Sweep read_sweep(const Node& node, const Node& root) {
       }
     }
   }
-  if (const Node* seeds = keys.get("seeds")) {
-    if (!seeds->is_sequence() || seeds->items.empty())
-      throw LocatedError(seeds->where,
-                         "sweep.seeds: expected a non-empty list of integers >= 0, got " + seeds->describe());
-    for (std::size_t i = 0; i < seeds->items.size(); ++i)
-      sweep.seeds.push_back(
-          static_cast<std::uint64_t>(read_int(seeds->items[i], fmt::format("sweep.seeds[{}]", i), 0)));
+  if (keys.given("seeds")) {
+    const std::vector<std::int64_t>& seeds = keys.params().get_int_list("seeds");
+    if (seeds.empty())
+      throw LocatedError(keys.get("seeds")->where, "sweep.seeds: expected a non-empty list of integers in [0, inf), got []");
+    for (const std::int64_t seed : seeds) sweep.seeds.push_back(static_cast<std::uint64_t>(seed));
   }
   check_sweep_size(sweep);
   return sweep;
@@ -860,12 +838,10 @@ Sweep read_sweep(const Node& node, const Node& root) {
 Schedule read_schedule(const Node* node, bool phases_required, const std::string& task,
                        const SourceLocation& fallback) {
   Schedule schedule;
-  const Section keys(node, "schedule", {"shuffle", "limit_train", "limit_test", "phases"});
-  if (const Node* v = keys.get("shuffle")) schedule.shuffle = read_bool(*v, "schedule.shuffle");
-  if (const Node* v = keys.get("limit_train"))
-    schedule.limit_train = static_cast<std::size_t>(read_int(*v, "schedule.limit_train", 0));
-  if (const Node* v = keys.get("limit_test"))
-    schedule.limit_test = static_cast<std::size_t>(read_int(*v, "schedule.limit_test", 0));
+  const Section keys(node, schedule_section(), "schedule");
+  schedule.shuffle = keys.params().get_bool("shuffle");
+  schedule.limit_train = static_cast<std::size_t>(keys.params().get_int("limit_train"));
+  schedule.limit_test = static_cast<std::size_t>(keys.params().get_int("limit_test"));
   const Node* phases = keys.get("phases");
   if (!phases) {
     if (!phases_required) return schedule;
@@ -880,13 +856,15 @@ Schedule read_schedule(const Node* node, bool phases_required, const std::string
   for (std::size_t i = 0; i < phases->items.size(); ++i) {
     const Node& item = phases->items[i];
     const std::string path = fmt::format("schedule.phases[{}]", i);
-    const Section phase_keys(&item, path, {"phase", "epochs"});
+    if (!item.is_map())
+      throw LocatedError(item.where, fmt::format("{}: expected a map {{phase: NAME, epochs: N}}, got {}", path,
+                                                 item.describe()));
+    const Section phase_keys(&item, phase_section(), path);
     Phase phase;
     phase.where = item.where;
-    if (const Node* name = phase_keys.get("phase")) phase.phase = read_string(*name, path + ".phase");
-    else phase_keys.missing("phase", "the learner's phase name, e.g. pretrain", item.where);
-    if (const Node* epochs = phase_keys.get("epochs"))
-      phase.epochs = static_cast<int>(read_int(*epochs, path + ".epochs", 0));
+    if (!phase_keys.given("phase")) phase_keys.missing("phase", "the learner's phase name, e.g. pretrain", item.where);
+    phase.phase = phase_keys.params().get_string("phase");
+    phase.epochs = static_cast<int>(phase_keys.params().get_int("epochs"));
     schedule.phases.push_back(std::move(phase));
   }
   return schedule;
@@ -938,6 +916,27 @@ void read_task_sections(const Section& top, const Node& root, const TaskSchema& 
 
 }  // namespace
 
+PluginChoice read_plugin_choice(const Node& node, const std::string& section, PluginKind kind) {
+  PluginChoice choice;
+  choice.section = section;
+  choice.kind = kind;
+  choice.where = node.where;
+  choice.plugin_where = node.where;
+  const Section keys(&node, plugin_choice_section(), section);
+  if (!keys.given("plugin")) keys.missing("plugin", "the name of the " + section + " plugin to use", node.where);
+  choice.plugin_where = keys.get("plugin")->where;
+  choice.plugin = keys.non_empty("plugin", "a plugin name");
+  if (const Node* params = keys.get("params")) {
+    if (!params->is_map() && !params->is_null())
+      throw LocatedError(params->where,
+                         fmt::format("{}.params: expected a map of parameters, got {}", section, params->describe()));
+    choice.params = *params;
+  } else {
+    choice.params.where = node.where;
+  }
+  return choice;
+}
+
 const PluginChoice& Experiment::plugin_section(const std::string& section) const {
   const auto it = task_plugins.find(section);
   if (it == task_plugins.end())
@@ -958,36 +957,27 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   Experiment exp;
   exp.file = file;
   exp.resolved = root;
-  std::vector<std::string> known{"name",     "description", "seed",     "task",       "data_dir", "plugin_path",
-                                 "dataset",  "learner",     "schedule", "evaluation", "output",   "sweep",
-                                 "defaults"};
+  HostSection declared = top_section();
   for (const TaskSchema& t : tasks) {
-    for (const auto& section : t.plugin_sections) known.push_back(section.first);
-    for (const auto& section : t.settings_sections) known.push_back(section);
+    for (const auto& section : t.plugin_sections) declared.structured.push_back(section.first);
+    for (const auto& section : t.settings_sections) declared.structured.push_back(section);
   }
-  const Section top(&root, "", known);
+  const Section top(&root, declared, "");
+  const Params& keys = top.params();
   const SourceLocation file_start = root.where.file.empty() ? SourceLocation{file, 1, 1} : root.where;
 
-  exp.name = fs::path(file).stem().string();
-  if (const Node* v = top.get("name")) {
-    exp.name = read_string(*v, "name");
-    if (exp.name.empty()) throw LocatedError(v->where, "name: expected a non-empty name");
-  }
-  if (const Node* v = top.get("description")) exp.description = read_string(*v, "description");
-  if (const Node* v = top.get("seed")) exp.seed = static_cast<std::uint64_t>(read_int(*v, "seed", 0));
-  const Node* task_node = top.get("task");
-  if (task_node) exp.task = read_string(*task_node, "task");
-  const TaskSchema& task = find_schema(tasks, exp.task, task_node ? *task_node : root);
+  exp.name = top.given("name") ? top.non_empty("name", "a non-empty name") : fs::path(file).stem().string();
+  exp.description = keys.get_string("description");
+  exp.seed = static_cast<std::uint64_t>(keys.get_int("seed"));
+  exp.task = keys.get_string("task");
+  const TaskSchema& task = find_schema(tasks, exp.task, top.given("task") ? *top.get("task") : root);
 
-  if (const Node* v = top.get("data_dir")) exp.data_dir = resolve_path(read_string(*v, "data_dir"), v->where);
+  if (top.given("data_dir")) exp.data_dir = resolve_path(keys.get_string("data_dir"), top.get("data_dir")->where);
   else exp.data_dir = default_data_dir();
-
-  if (const Node* v = top.get("plugin_path")) {
-    if (!v->is_sequence())
-      throw LocatedError(v->where, "plugin_path: expected a list of folders, got " + v->describe());
-    for (std::size_t i = 0; i < v->items.size(); ++i)
-      exp.plugin_path.push_back(
-          resolve_path(read_string(v->items[i], fmt::format("plugin_path[{}]", i)), v->items[i].where));
+  if (top.given("plugin_path")) {
+    const Node& list = *top.get("plugin_path");
+    const std::vector<std::string>& folders = keys.get_string_list("plugin_path");
+    for (std::size_t i = 0; i < folders.size(); ++i) exp.plugin_path.push_back(resolve_path(folders[i], list.items[i].where));
   }
 
   if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", PluginKind::Dataset);
@@ -1013,18 +1003,14 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   exp.schedule = read_schedule(top.get("schedule"), task.needs_phases, task.name, file_start);
 
   {
-    const Section keys(top.get("evaluation"), "evaluation", {"train_metrics", "every_epochs"});
-    if (const Node* v = keys.get("train_metrics")) exp.evaluation.train_metrics = read_bool(*v, "evaluation.train_metrics");
-    if (const Node* v = keys.get("every_epochs"))
-      exp.evaluation.every_epochs = static_cast<int>(read_int(*v, "evaluation.every_epochs", 1));
+    const Section evaluation(top.get("evaluation"), evaluation_section(), "evaluation");
+    exp.evaluation.train_metrics = evaluation.params().get_bool("train_metrics");
+    exp.evaluation.every_epochs = static_cast<int>(evaluation.params().get_int("every_epochs"));
   }
   {
-    const Section keys(top.get("output"), "output", {"dir", "plots"});
-    if (const Node* v = keys.get("dir")) {
-      exp.output.dir = read_string(*v, "output.dir");
-      if (exp.output.dir.empty()) throw LocatedError(v->where, "output.dir: expected a folder name, got ''");
-    }
-    if (const Node* v = keys.get("plots")) exp.output.plots = read_bool(*v, "output.plots");
+    const Section output(top.get("output"), output_section(), "output");
+    exp.output.dir = output.non_empty("dir", "a folder name");
+    exp.output.plots = output.params().get_bool("plots");
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
   return exp;
@@ -1069,20 +1055,28 @@ std::vector<std::string> spec_names_and_prefixes(const ParamSpecs& specs) {
   return names;
 }
 
-std::string known_list(const ParamSpecs& specs) {
-  if (specs.empty()) return "this plugin takes no parameters";
+std::string known_list(const ParamSpecs& specs, const std::vector<std::string>& structured = {}) {
+  if (specs.empty() && structured.empty()) return "this plugin takes no parameters";
   std::vector<std::string> names;
   for (const auto& s : specs) names.push_back(s.name);
+  names.insert(names.end(), structured.begin(), structured.end());
   return "known: " + join_names(names);
+}
+
+std::string unknown_key_message(const std::string& section, const std::string& key, std::vector<std::string> candidates,
+                                const std::string& known) {
+  return fmt::format("{}unknown key '{}'{}; {}", section.empty() ? "" : section + ": ", key,
+                     did_you_mean(key, candidates), known);
 }
 
 // Flattens nested maps to dotted spec names ("pretrain: {l0: 1}" and "pretrain.l0: 1").
 void collect_given(const Node& map, const std::string& prefix, const ParamSpecs& specs, const std::string& section,
-                   std::map<std::string, GivenParam>& given) {
+                   const std::vector<std::string>& structured, std::map<std::string, GivenParam>& given) {
   for (std::size_t i = 0; i < map.entries.size(); ++i) {
     const auto& [key, value] = map.entries[i];
     const std::string full = join_key(prefix, key);
     const SourceLocation& key_at = i < map.key_where.size() ? map.key_where[i] : map.where;
+    if (prefix.empty() && std::find(structured.begin(), structured.end(), full) != structured.end()) continue;
     if (is_spec_name(specs, full)) {
       auto previous = given.find(full);
       if (previous != given.end())
@@ -1097,10 +1091,11 @@ void collect_given(const Node& map, const std::string& prefix, const ParamSpecs&
         throw LocatedError(value.where, fmt::format("{}.{}: expected a map with keys {}, got {}", section, full,
                                                     join_names(inner), value.describe()));
       }
-      collect_given(value, full, specs, section, given);
+      collect_given(value, full, specs, section, structured, given);
     } else {
-      throw LocatedError(key_at, fmt::format("{}: unknown key '{}'{}; {}", section, full,
-                                             did_you_mean(full, spec_names_and_prefixes(specs)), known_list(specs)));
+      std::vector<std::string> candidates = spec_names_and_prefixes(specs);
+      candidates.insert(candidates.end(), structured.begin(), structured.end());
+      throw LocatedError(key_at, unknown_key_message(section, full, candidates, known_list(specs, structured)));
     }
   }
 }
@@ -1131,7 +1126,8 @@ std::optional<SourceLocation> parse_location(const std::string& text) {
 
 Params build_params_located(const ParamSpecs& specs, const Node& params, const std::string& section,
                             const PluginRegistry& registry, const HostContext& context,
-                            std::map<std::string, SourceLocation>& locations);
+                            std::map<std::string, SourceLocation>& locations,
+                            const std::vector<std::string>& structured = {});
 
 // YAML `sigmoid` or `{name: leaky_relu, slope: 0.1}` -> a built activation plugin.
 ActivationPtr build_activation(const Node& node, const std::string& path, const PluginRegistry& registry,
@@ -1250,12 +1246,13 @@ const Node& offending_element(const ParamSpec& spec, const ParamValue& value, co
 
 Params build_params_located(const ParamSpecs& specs, const Node& params, const std::string& section,
                             const PluginRegistry& registry, const HostContext& context,
-                            std::map<std::string, SourceLocation>& locations) {
+                            std::map<std::string, SourceLocation>& locations,
+                            const std::vector<std::string>& structured) {
   if (!params.is_map() && !params.is_null())
     throw LocatedError(params.where, fmt::format("{}: expected a map of parameters ({}), got {}", section,
-                                                 known_list(specs), params.describe()));
+                                                 known_list(specs, structured), params.describe()));
   std::map<std::string, GivenParam> given;
-  if (params.is_map()) collect_given(params, "", specs, section, given);
+  if (params.is_map()) collect_given(params, "", specs, section, structured, given);
 
   Params result;
   for (const auto& spec : specs) {
@@ -1282,7 +1279,8 @@ Params build_params_located(const ParamSpecs& specs, const Node& params, const s
     if (!problem.empty()) {
       std::string element_path = path;
       const Node& bad = offending_element(spec, value, node, &element_path);
-      throw LocatedError(bad.where, fmt::format("{}: expected {}, got {}", element_path, problem, shown(bad)));
+      const std::string hint = bad.is_scalar() && !spec.choices.empty() ? did_you_mean(bad.scalar, spec.choices) : "";
+      throw LocatedError(bad.where, fmt::format("{}: expected {}, got {}{}", element_path, problem, shown(bad), hint));
     }
     result.set(spec.name, std::move(value));
     const SourceLocation where = node.where.file.empty() ? it->second.key_at : node.where;
@@ -1299,6 +1297,17 @@ Params build_params(const ParamSpecs& specs, const Node& params, const std::stri
   std::map<std::string, SourceLocation> locations;
   return build_params_located(specs, params, section, registry, context, locations);
 }
+
+Params read_section(const ParamSpecs& specs, const Node* node, const std::string& section,
+                    const std::vector<std::string>& structured) {
+  static const PluginRegistry no_plugins;  // host sections declare no activation
+  Node empty;
+  if (node) empty.where = node->where;
+  std::map<std::string, SourceLocation> locations;
+  return build_params_located(specs, node ? *node : empty, section, no_plugins, HostContext{}, locations, structured);
+}
+
+bool was_given(const Params& params, const std::string& name) { return params.source(name) != "default"; }
 
 LocatedError locate_config_error(const ConfigError& error, const Params& params, const std::string& section,
                                  const SourceLocation& fallback) {

@@ -137,6 +137,21 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
 Params build_params(const ParamSpecs& specs, const Node& params, const std::string& section,
                     const PluginRegistry& registry, const HostContext& context);
 
+/// `{plugin: NAME, params: {...}}` at `node`, named `section` in messages ("learner",
+/// "control.controller"); the params are kept as a Node for build_params.
+PluginChoice read_plugin_choice(const Node& node, const std::string& section, PluginKind kind);
+
+/// A host section read as a plugin's params are (the same FILE:LINE:COL messages,
+/// did-you-mean and listing of the known keys): `specs` declare its keys, dotted names
+/// nesting; `structured` top keys of the section (lists of maps, maps of lists) are
+/// accepted and left to the caller. `node` null or Null: every default. The host's
+/// sections are declared in host_sections.hpp.
+Params read_section(const ParamSpecs& specs, const Node* node, const std::string& section,
+                    const std::vector<std::string>& structured = {});
+
+/// Whether the file (or the command line) set `name`, rather than its default.
+bool was_given(const Params& params, const std::string& name);
+
 /// A plugin's own ConfigError (a rule across parameters) located at the YAML that set the
 /// parameter (from Params::source), else at `fallback`: "exp.yaml:9:5: learner.params.x: expected ...".
 LocatedError locate_config_error(const ConfigError& error, const Params& params, const std::string& section,

@@ -33,16 +33,6 @@ std::string range_text(const ParamSpec& spec) {
                      spec.max_value && !spec.max_exclusive ? ']' : ')');
 }
 
-std::string parameter_line(const ParamSpec& spec) {
-  std::string line = fmt::format("{}: {} = {}", spec.name, to_string(spec.type), spec.default_text());
-  if (!spec.unit.empty()) line += fmt::format(" [{}]", spec.unit);
-  if (const std::string range = range_text(spec); !range.empty()) line += ", " + range;
-  if (!spec.choices.empty()) line += fmt::format(", one of {}", fmt::join(spec.choices, "|"));
-  if (spec.non_empty) line += ", non-empty";
-  if (!spec.doc.empty()) line += "; " + spec.doc;
-  return line;
-}
-
 /// The default as a typed JSON value; activations by plugin name.
 nlohmann::json default_json(const ParamSpec& spec) {
   return std::visit(
@@ -61,6 +51,31 @@ nlohmann::json optional_json(const std::optional<double>& value) {
 }
 
 }  // namespace
+
+std::string parameter_line(const ParamSpec& spec) {
+  std::string line = fmt::format("{}: {} = {}", spec.name, to_string(spec.type), spec.default_text());
+  if (!spec.unit.empty()) line += fmt::format(" [{}]", spec.unit);
+  if (const std::string range = range_text(spec); !range.empty()) line += ", " + range;
+  if (!spec.choices.empty()) line += fmt::format(", one of {}", fmt::join(spec.choices, "|"));
+  if (spec.non_empty) line += ", non-empty";
+  if (!spec.doc.empty()) line += "; " + spec.doc;
+  return line;
+}
+
+nlohmann::json parameter_json(const ParamSpec& spec) {
+  return {{"name", spec.name},
+          {"type", to_string(spec.type)},
+          {"default", default_json(spec)},
+          {"default_text", spec.default_text()},
+          {"unit", spec.unit},
+          {"min", optional_json(spec.min_value)},
+          {"min_exclusive", spec.min_exclusive},
+          {"max", optional_json(spec.max_value)},
+          {"max_exclusive", spec.max_exclusive},
+          {"choices", spec.choices},
+          {"non_empty", spec.non_empty},
+          {"doc", spec.doc}};
+}
 
 std::string format_plugin_listing(const PluginRegistry& registry) {
   const auto records = sorted_records(registry);
@@ -90,20 +105,7 @@ nlohmann::json plugin_listing_json(const PluginRegistry& registry) {
   nlohmann::json plugins = nlohmann::json::array();
   for (const PluginRecord* record : sorted_records(registry)) {
     nlohmann::json parameters = nlohmann::json::array();
-    for (const auto& spec : record->params) {
-      parameters.push_back({{"name", spec.name},
-                            {"type", to_string(spec.type)},
-                            {"default", default_json(spec)},
-                            {"default_text", spec.default_text()},
-                            {"unit", spec.unit},
-                            {"min", optional_json(spec.min_value)},
-                            {"min_exclusive", spec.min_exclusive},
-                            {"max", optional_json(spec.max_value)},
-                            {"max_exclusive", spec.max_exclusive},
-                            {"choices", spec.choices},
-                            {"non_empty", spec.non_empty},
-                            {"doc", spec.doc}});
-    }
+    for (const auto& spec : record->params) parameters.push_back(parameter_json(spec));
     plugins.push_back({{"kind", to_string(record->kind)},
                        {"name", record->name},
                        {"version", record->version},

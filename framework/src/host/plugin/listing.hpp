@@ -10,6 +10,11 @@
 
 namespace colearn::host {
 
+/// One parameter as the listings show it: "lr: real = 0.01, in (0, inf); step size".
+std::string parameter_line(const ParamSpec& spec);
+/// The same as JSON (name, type, default, default_text, unit, min, ..., doc).
+nlohmann::json parameter_json(const ParamSpec& spec);
+
 /// Human-readable listing, plugins sorted by kind then name:
 ///
 ///     activation sigmoid 1.0.0: logistic function 1/(1+exp(-z))

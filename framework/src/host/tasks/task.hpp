@@ -9,9 +9,11 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include "colearn/learner.hpp"
 #include "host/config/experiment.hpp"
+#include "host/config/host_sections.hpp"
 #include "host/plugin/registry.hpp"
 #include "host/run/run_context.hpp"
 
@@ -40,8 +42,11 @@ class Task {
 
   /// The task's name and the experiment sections it owns (config::TaskSchema).
   virtual const config::TaskSchema& schema() const = 0;
-  /// One line for `colearn --help` and docs.
+  /// One line for `colearn keys` and docs.
   virtual std::string summary() const = 0;
+  /// Its settings sections (TaskSchema::settings_sections) declared as ParamSpecs, for
+  /// `colearn keys`; each must be read with config::read_section.
+  virtual std::vector<config::HostSection> settings() const { return {}; }
 
   /// Every check run() would make before its first step, with nothing written: plugins
   /// exist, their params validate and their constructors accept them; the task's own

@@ -1,0 +1,32 @@
+// The host's own sections of an experiment file, declared with the ParamSpecs the plugins
+// use: one reader (config::read_section), one message style, one listing
+// (`colearn plugins` shows them under "host sections"). docs/experiments.md is their
+// reference.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "colearn/params.hpp"
+
+namespace colearn::host::config {
+
+struct HostSection {
+  std::string name;                     // "schedule"; "" for the file's top level
+  std::string summary;                  // one line
+  ParamSpecs specs;                     // its keys with defaults, ranges and docs
+  std::vector<std::string> structured;  // keys read by hand (lists of maps, plugin sections)
+};
+
+/// Top level, schedule, schedule.phases[i], evaluation, output, sweep (tasks add theirs).
+const HostSection& top_section();
+const HostSection& schedule_section();
+const HostSection& phase_section();
+const HostSection& evaluation_section();
+const HostSection& output_section();
+const HostSection& sweep_section();
+
+/// All of the above, in file order.
+std::vector<const HostSection*> host_sections();
+
+}  // namespace colearn::host::config
