@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "synthetic_idx.hpp"
 #include "test_plugins.hpp"
 
 extern char** environ;
@@ -145,14 +146,15 @@ TEST_CASE("validate: a 1000 x 1000 x 1000 sweep is refused before anything is al
 TEST_CASE("validate: a sweep at the point limit validates in seconds", "[limits][cli]") {
   colearn::test::TempDir tmp;
   // 100 x 100 = 10,000 points, but only 100 distinct learners to build: a point is checked
-  // by parsing it, and a learner is built once per distinct learner section.
+  // by parsing it, and a learner (or dataset) is built once per distinct section.
+  colearn::test::write_synthetic_mnist(tmp.path() / "data" / "mnist", 60, 20);
   std::string rates, names;
   for (int i = 1; i <= 100; ++i) {
     rates += fmt::format("{}{}", i > 1 ? ", " : "", 0.001 * i);
     names += fmt::format("{}n{}", i > 1 ? ", " : "", i);
   }
   const std::string file = tmp.write(
-      "grid.yaml", "name: grid\ndescription: d\ndataset: {plugin: idx}\nlearner: {plugin: sgd, params: {hidden: [8], learning_rate: 0.1}}\n"
+      "grid.yaml", "name: grid\ndescription: d\ndata_dir: data\ndataset: {plugin: idx}\nlearner: {plugin: sgd, params: {hidden: [8], learning_rate: 0.1}}\n"
                    "schedule: {phases: [{phase: train, epochs: 1}]}\n"
                    "sweep:\n  grid:\n    learner.params.learning_rate: [" + rates + "]\n    description: [" + names + "]\n");
   const Outcome outcome = run_colearn(tmp, {"validate", file});

@@ -768,7 +768,7 @@ void check_sweep_size(const Sweep& sweep) {
 Sweep read_sweep(const Node& node, const Node& root) {
   Sweep sweep;
   sweep.where = node.where;
-  const Section keys(&node, sweep_section(), "sweep");
+  const Section keys(&node, sweep_schema(), "sweep");
   if (const Node* grid = keys.get("grid"); grid && !grid->is_map() && !grid->is_null())
     throw LocatedError(grid->where, "sweep.grid: expected a map of dotted config keys to lists of values, got " +
                                         grid->describe());
@@ -838,7 +838,7 @@ Sweep read_sweep(const Node& node, const Node& root) {
 Schedule read_schedule(const Node* node, bool phases_required, const std::string& task,
                        const SourceLocation& fallback) {
   Schedule schedule;
-  const Section keys(node, schedule_section(), "schedule");
+  const Section keys(node, schedule_schema(), "schedule");
   schedule.shuffle = keys.params().get_bool("shuffle");
   schedule.limit_train = static_cast<std::size_t>(keys.params().get_int("limit_train"));
   schedule.limit_test = static_cast<std::size_t>(keys.params().get_int("limit_test"));
@@ -859,7 +859,7 @@ Schedule read_schedule(const Node* node, bool phases_required, const std::string
     if (!item.is_map())
       throw LocatedError(item.where, fmt::format("{}: expected a map {{phase: NAME, epochs: N}}, got {}", path,
                                                  item.describe()));
-    const Section phase_keys(&item, phase_section(), path);
+    const Section phase_keys(&item, phase_schema(), path);
     Phase phase;
     phase.where = item.where;
     if (!phase_keys.given("phase")) phase_keys.missing("phase", "the learner's phase name, e.g. pretrain", item.where);
@@ -957,7 +957,7 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   Experiment exp;
   exp.file = file;
   exp.resolved = root;
-  HostSection declared = top_section();
+  HostSection declared = top_schema();
   for (const TaskSchema& t : tasks) {
     for (const auto& section : t.plugin_sections) declared.structured.push_back(section.first);
     for (const auto& section : t.settings_sections) declared.structured.push_back(section);
@@ -1003,12 +1003,12 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   exp.schedule = read_schedule(top.get("schedule"), task.needs_phases, task.name, file_start);
 
   {
-    const Section evaluation(top.get("evaluation"), evaluation_section(), "evaluation");
+    const Section evaluation(top.get("evaluation"), evaluation_schema(), "evaluation");
     exp.evaluation.train_metrics = evaluation.params().get_bool("train_metrics");
     exp.evaluation.every_epochs = static_cast<int>(evaluation.params().get_int("every_epochs"));
   }
   {
-    const Section output(top.get("output"), output_section(), "output");
+    const Section output(top.get("output"), output_schema(), "output");
     exp.output.dir = output.non_empty("dir", "a folder name");
     exp.output.plots = output.params().get_bool("plots");
   }

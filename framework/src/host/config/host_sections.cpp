@@ -2,7 +2,7 @@
 
 namespace colearn::host::config {
 
-const HostSection& top_section() {
+const HostSection& top_schema() {
   static const HostSection section{
       "",
       "the experiment file's top level",
@@ -18,7 +18,7 @@ const HostSection& top_section() {
   return section;
 }
 
-const HostSection& schedule_section() {
+const HostSection& schedule_schema() {
   static const HostSection section{
       "schedule",
       "the training phases and how samples are drawn",
@@ -29,7 +29,7 @@ const HostSection& schedule_section() {
   return section;
 }
 
-const HostSection& phase_section() {
+const HostSection& phase_schema() {
   static const HostSection section{
       "schedule.phases[i]",
       "one training phase",
@@ -39,7 +39,7 @@ const HostSection& phase_section() {
   return section;
 }
 
-const HostSection& evaluation_section() {
+const HostSection& evaluation_schema() {
   static const HostSection section{
       "evaluation",
       "when the learner is evaluated",
@@ -50,7 +50,7 @@ const HostSection& evaluation_section() {
   return section;
 }
 
-const HostSection& output_section() {
+const HostSection& output_schema() {
   static const HostSection section{
       "output",
       "where run folders go",
@@ -60,7 +60,7 @@ const HostSection& output_section() {
   return section;
 }
 
-const HostSection& sweep_section() {
+const HostSection& sweep_schema() {
   static const HostSection section{
       "sweep",
       "a grid of runs",
@@ -70,8 +70,8 @@ const HostSection& sweep_section() {
 }
 
 std::vector<const HostSection*> host_sections() {
-  return {&top_section(), &schedule_section(), &phase_section(), &evaluation_section(), &output_section(),
-          &sweep_section()};
+  return {&top_schema(), &schedule_schema(), &phase_schema(), &evaluation_schema(), &output_schema(),
+          &sweep_schema()};
 }
 
 }  // namespace colearn::host::config

@@ -19,12 +19,12 @@ struct HostSection {
 };
 
 /// Top level, schedule, schedule.phases[i], evaluation, output, sweep (tasks add theirs).
-const HostSection& top_section();
-const HostSection& schedule_section();
-const HostSection& phase_section();
-const HostSection& evaluation_section();
-const HostSection& output_section();
-const HostSection& sweep_section();
+const HostSection& top_schema();
+const HostSection& schedule_schema();
+const HostSection& phase_schema();
+const HostSection& evaluation_schema();
+const HostSection& output_schema();
+const HostSection& sweep_schema();
 
 /// All of the above, in file order.
 std::vector<const HostSection*> host_sections();
