@@ -1,4 +1,4 @@
-# colearn_add_plugin(<target> KIND <activation|dataset|learner|plant> SOURCES <files...>
+# colearn_add_plugin(<target> KIND <activation|dataset|learner|plant|controller|trajectory> SOURCES <files...>
 #                    [LIBRARIES <targets...>])
 #
 # Builds one plugin as a MODULE library with hidden visibility (only the handshake entry
@@ -6,8 +6,8 @@
 # plugin projects after find_package(colearn) (see docs/plugins.md).
 function(colearn_add_plugin target)
   cmake_parse_arguments(ARG "" "KIND" "SOURCES;LIBRARIES" ${ARGN})
-  if(NOT ARG_KIND MATCHES "^(activation|dataset|learner|plant)$")
-    message(FATAL_ERROR "colearn_add_plugin(${target}): KIND must be activation, dataset, learner or plant, got '${ARG_KIND}'")
+  if(NOT ARG_KIND MATCHES "^(activation|dataset|learner|plant|controller|trajectory)$")
+    message(FATAL_ERROR "colearn_add_plugin(${target}): KIND must be activation, dataset, learner, plant, controller or trajectory, got '${ARG_KIND}'")
   endif()
   # Out of tree: a different compiler family or major version gives a different ABI tag,
   # and colearn would refuse the library at load time. Say so now instead.

@@ -34,13 +34,18 @@ evaluation:
   train_metrics: true
   every_epochs: 5
 control:
-  trajectory:
-    centre_from_q: [0.0, -1.2, 1.5]
-    radius: 0.1
-    period: 10.0
-    plane: xz
-  feedback_gain: 2.0
-  damping: 0.01
+  trajectory:  # the circle C1 (plugins/trajectory/circle)
+    plugin: circle
+    params:
+      centre_from_q: [0.0, -1.2, 1.5]
+      radius: 0.1
+      period: 10.0
+      plane: xz
+  controller:  # eq. 44 with the damped pseudo-inverse (plugins/controller/resolved_rate)
+    plugin: resolved_rate
+    params:
+      feedback_gain: 2.0
+      damping: 0.01
   collect:
     duration: 60.0
     perturbation: 0.1

@@ -1,10 +1,14 @@
 // End-to-end control runs of the colearn binary on short cases: online learning reduces
 // the tracking error of a deliberately under-trained net, a run is deterministic, files
 // and summary are complete, and a bad control key is refused with FILE:LINE:COL.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -71,7 +75,7 @@ schedule:
 evaluation: {every_epochs: 2}
 output: {plots: false}
 control:
-  trajectory: {centre_from_q: [0.0, -1.2, 1.5], radius: 0.1, period: 10.0, plane: xz}
+  trajectory: {plugin: circle, params: {centre_from_q: [0.0, -1.2, 1.5], radius: 0.1, period: 10.0, plane: xz}}
   collect: {duration: 20.0, perturbation: 0.1}
   track: {duration: 20.0, modes: [frozen, online]}
 )" + extra;
@@ -134,4 +138,45 @@ TEST_CASE("control run: bad control keys and plant settings are refused before r
                             "c");
   CHECK(c.exit_code == 2);
   CHECK_THAT(c.err, Catch::Contains("nyquist.yaml:28:25") && Catch::Contains("Nyquist"));
+}
+
+TEST_CASE("control run: another trajectory and controller from YAML, no host change", "[control][e2e]") {
+  colearn::test::TempDir tmp;
+  std::string text = short_case(
+      "  controller: {plugin: saturated_resolved_rate, params: {max_joint_speed: 0.08}}\n");
+  text.replace(text.find("  trajectory: {plugin: circle"), text.find("\n  collect:") - text.find("  trajectory: {plugin: circle"),
+               "  trajectory: {plugin: lissajous, params: {centre_from_q: [0.0, -1.2, 1.5], amplitude_u: 0.05, "
+               "amplitude_v: 0.03, period: 10.0}}");
+  const std::string file = tmp.write("eight.yaml", text);
+  const Run check = run_colearn(tmp, "validate " + file, "v");
+  INFO(check.err);
+  REQUIRE(check.exit_code == 0);
+  const Run r = run_colearn(tmp, "run " + file + " --quiet --out " + tmp.file("runs"), "a");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json summary = nlohmann::json::parse(slurp(r.folder + "/summary.json"));
+  REQUIRE(summary["status"] == "completed");
+  CHECK_THAT(summary["control"]["trajectory"]["description"].get<std::string>(), Catch::StartsWith("lissajous:"));
+  CHECK_THAT(summary["control"]["controller"]["description"].get<std::string>(),
+             Catch::Contains("max joint speed 0.08 rad/s"));
+  CHECK(summary["final"]["online_rms_error"].get<double>() < 0.01);  // it follows the figure eight
+  // The reference in the tracking table is the figure eight: it returns to its start
+  // (the centre) half way, and no command exceeds the limit.
+  std::istringstream table(slurp(r.folder + "/tracking_frozen.csv"));
+  std::string line;
+  std::getline(table, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(table, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  REQUIRE(rows.size() == 2000);
+  for (int c : {4, 5, 6}) CHECK(rows[500][c] == Approx(rows[0][c]).margin(1e-9));  // t = 5 s = period / 2
+  CHECK(std::abs(rows[250][4] - rows[0][4]) == Approx(0.05).margin(1e-9));         // t = 2.5 s: amplitude_u along x
+  double fastest = 0.0;
+  for (const auto& row : rows)
+    for (int j = 11; j < 14; ++j) fastest = std::max(fastest, std::abs(row[j]));
+  CHECK(fastest <= 0.08 + 1e-15);
 }

@@ -1,6 +1,7 @@
-// Units of host/control: trajectory, damped pseudo-inverse, inverse kinematics, the
+// Units of host/tasks/control: the damped pseudo-inverse, inverse kinematics, the
 // chattering and tracking measures on synthetic signals, the collection log round trip
-// through the robot_log dataset, and strict validation of the control: section.
+// through the robot_log dataset, strict validation of the control: section, and the
+// controller and trajectory plugins built from it (located errors, the start pose).
 #include <cmath>
 
 #include <catch2/catch.hpp>
@@ -12,6 +13,8 @@
 #include "host/tasks/control/control_config.hpp"
 #include "host/tasks/control/tracking.hpp"
 #include "host/tasks/control/trajectory.hpp"
+#include "colearn/resolved_rate.hpp"
+#include "colearn/robot_log.hpp"
 #include "test_plugins.hpp"
 
 using namespace colearn::host::control;
@@ -21,37 +24,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-TEST_CASE("control: the circle's velocity is the derivative of its position", "[control]") {
-  for (CirclePlane plane : {CirclePlane::XY, CirclePlane::YZ, CirclePlane::XZ}) {
-    Circle c;
-    c.centre = Eigen::Vector3d(0.1, -0.2, 0.3);
-    c.radius = 0.05;
-    c.period = 4.0;
-    c.plane = plane;
-    Eigen::Vector3d p, v;
-    c.at(0.0, p, v);
-    CHECK((p - c.centre).norm() == Approx(0.05));
-    for (double t : {0.0, 0.7, 2.9}) {
-      const Eigen::VectorXd time = Eigen::VectorXd::Constant(1, t);
-      auto position = [&](const Eigen::VectorXd& tt, Eigen::VectorXd& out) {
-        Eigen::Vector3d pp, vv;
-        c.at(tt(0), pp, vv);
-        out = pp;
-      };
-      c.at(t, p, v);
-      CHECK((p - c.centre).norm() == Approx(0.05));
-      const auto report = colearn::test::check_jacobian(position, time, Eigen::MatrixXd(v));
-      COLEARN_CHECK_FD(report);
-    }
-  }
-}
-
 TEST_CASE("control: damped pseudo-inverse", "[control]") {
   Eigen::MatrixXd j(3, 3);
   j << 0.3, -0.1, 0.05, 0.2, 0.4, -0.1, 0.0, 0.1, 0.5;
   const Eigen::Vector3d v(0.1, -0.2, 0.05);
   Eigen::VectorXd q_dot(3);
-  DampedPseudoInverse exact(0.0);
+  colearn::DampedPseudoInverse exact(0.0);
   exact.solve(j, v, q_dot);
   CHECK((j * q_dot - v).norm() < 1e-14);
   // Redundant arm (3 x 5): the minimum-norm solution J^T (J J^T)^-1 v.
@@ -63,7 +41,7 @@ TEST_CASE("control: damped pseudo-inverse", "[control]") {
   // Near a singularity the damped solution stays bounded by |v| / (2 lambda).
   Eigen::MatrixXd singular = j;
   singular.row(2) = singular.row(1) + 1e-9 * Eigen::RowVector3d(1, 0, 0);
-  DampedPseudoInverse damped(0.01);
+  colearn::DampedPseudoInverse damped(0.01);
   damped.solve(singular, v, q_dot);
   CHECK(q_dot.norm() <= v.norm() / (2 * 0.01) + 1e-12);
 }
@@ -152,17 +130,25 @@ TEST_CASE("control: a collected log round-trips exactly through robot_log", "[co
   q0 << 0.0, -1.2, 1.5;
   Eigen::MatrixXd jacobian(3, 3);
   plant->kinematics(q0, x, jacobian);
-  setup.circle.centre = Eigen::Vector3d(x(0), x(1), x(2)) - Eigen::Vector3d(0.05, 0, 0);
-  setup.circle.radius = 0.05;
-  setup.circle.period = 5.0;
+  // A circle through x(q0): centred 5 cm away along x, so that it starts at q0.
+  auto circle = make_plugin<colearn::Trajectory>(
+      "circle", {{"centre", std::vector<double>{x(0) - 0.05, x(1), x(2)}},
+                 {"ik_guess_q", std::vector<double>{0.0, -1.2, 1.5}},
+                 {"radius", 0.05},
+                 {"period", 5.0}});
+  circle->setup(*plant);
+  auto controller = make_plugin<colearn::Controller>("resolved_rate");
+  controller->setup({3, 3, 0.01});
   setup.q_start = q0;
   setup.config.duration = 2.0;
   setup.seed = 3;
-  const CollectedLog log = collect_around_circle(*plant, setup, nullptr);
+  const CollectedLog log = collect(*plant, *controller, *circle, setup, nullptr);
   REQUIRE(log.rows.rows() == 200);
-  REQUIRE(log.columns == robot_log_columns(3));
+  REQUIRE(log.columns == colearn::robot_log::columns(3));
+  REQUIRE(log.columns.front() == "t");
+  REQUIRE(log.columns.back() == "x_dot2");
   // The same seed collects the same numbers.
-  CHECK(collect_around_circle(*plant, setup, nullptr).rows == log.rows);
+  CHECK(collect(*plant, *controller, *circle, setup, nullptr).rows == log.rows);
 
   colearn::test::TempDir tmp;
   const std::string path = tmp.write("robot_log.csv", to_csv(log.columns, log.rows));
@@ -195,12 +181,21 @@ namespace {
 
 ControlConfig parse_text(const std::string& yaml) {
   const colearn::host::config::Node root = colearn::host::config::load_yaml_string(yaml, "exp.yaml");
-  return parse_control(*root.find("control"), 3);
+  return parse_control(*root.find("control"));
 }
+
+/// parse_control, then the plugins built for a 3-joint ur5e (what validate and run do).
+ControlPlugins build_text(const std::string& yaml) {
+  const ControlConfig config = parse_text(yaml);
+  auto plant = make_plugin<colearn::Plant>("ur5e", {{"active_joints", std::vector<std::int64_t>{0, 1, 2}}});
+  return build_control_plugins(config, *plant, colearn::test::built_plugins(), colearn::test::test_context(), nullptr);
+}
+
+const std::string kCircle = "{plugin: circle, params: {centre_from_q: [0, -1.2, 1.5]}}";
 
 const std::string kGood =
     "control:\n"
-    "  trajectory: {centre_from_q: [0, -1.2, 1.5], radius: 0.05, period: 8, plane: xy}\n"
+    "  trajectory: {plugin: circle, params: {centre_from_q: [0, -1.2, 1.5], radius: 0.05, period: 8, plane: xy}}\n"
     "  track: {duration: 10, modes: [online], learning_signal: measured}\n"
     "  measures: {cutoff_hz: 4, skip: 1}\n";
 
@@ -208,38 +203,73 @@ const std::string kGood =
 
 TEST_CASE("control: the control section is read with its defaults", "[control][config]") {
   const ControlConfig c = parse_text(kGood);
-  CHECK(c.trajectory.radius == 0.05);
-  CHECK(c.trajectory.plane == CirclePlane::XY);
+  CHECK(c.trajectory.plugin == "circle");
+  CHECK(c.trajectory.section == "control.trajectory");
+  CHECK(c.controller.plugin == "resolved_rate");  // default
   CHECK(c.track.modes == std::vector<TrackMode>{TrackMode::Online});
   CHECK(c.track.learning_signal == LearningSignal::Measured);
   CHECK(c.measures.cutoff_hz == 4.0);
   CHECK(c.collect.duration == 60.0);  // default
-  CHECK(c.feedback_gain == 2.0);      // default
+  const ControlPlugins built = build_text(kGood);
+  CHECK_THAT(built.controller->describe(), Catch::Contains("feedback gain 2 1/s, damping 0.01 m"));  // defaults
+  CHECK_THAT(built.trajectory->describe(), Catch::Contains("radius 0.05 m, period 8 s, plane xy"));
+  // The start pose is on x_d(0), by inverse kinematics on the true model.
+  auto plant = make_plugin<colearn::Plant>("ur5e", {{"active_joints", std::vector<std::int64_t>{0, 1, 2}}});
+  Eigen::VectorXd x(3), x_d(3), x_dot_d(3);
+  Eigen::MatrixXd jacobian(3, 3);
+  plant->kinematics(built.q_start, x, jacobian);
+  built.trajectory->at(0.0, x_d, x_dot_d);
+  CHECK((x - x_d).norm() < 1e-9);
 }
 
 TEST_CASE("control: bad control keys give FILE:LINE:COL and what was expected", "[control][config]") {
   auto refuses = [](const std::string& yaml, const std::string& words) {
     CHECK_THROWS_WITH(parse_text(yaml), Catch::Contains(words));
   };
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  trak: {duration: 3}\n",
+  refuses("control:\n  trajectory: " + kCircle + "\n  trak: {duration: 3}\n",
           "exp.yaml:3:3: unknown key 'control.trak'; did you mean 'track'?");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5], radius: -1}\n",
-          "exp.yaml:2:55: control.trajectory.radius: expected a number in (0, inf], got -1");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2]}\n", "control.trajectory.centre_from_q: expected a list of 3 numbers");
-  refuses("control:\n  trajectory: {centre: [0, 0, 0.5], centre_from_q: [0, -1.2, 1.5]}\n", "exactly one of centre");
-  refuses("control:\n  trajectory: {centre: [0, 0, 0.5]}\n", "give ik_guess_q");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5], plane: xx}\n", "plane: expected one of xy, yz, xz, got 'xx'");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  track: {modes: [frozen, frozen]}\n",
+  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n",
+          "exp.yaml:2:15: control.trajectory: expected {plugin: NAME, params: {...}}");
+  refuses("control:\n  trajectory: {plugin: circle, parms: {}}\n",
+          "exp.yaml:2:33: unknown key 'control.trajectory.parms'; did you mean 'params'?");
+  refuses("control:\n  trajectory: " + kCircle + "\n  track: {modes: [frozen, frozen]}\n",
           "exp.yaml:3:27: control.track.modes: 'frozen' is listed twice");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  track: {modes: [offline]}\n",
+  refuses("control:\n  trajectory: " + kCircle + "\n  track: {modes: [offline]}\n",
           "expected frozen or online, got 'offline'");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  track: {learning_signal: both}\n",
+  refuses("control:\n  trajectory: " + kCircle + "\n  track: {learning_signal: both}\n",
           "learning_signal: expected one of commanded, measured");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  collect: {duration: abc}\n",
-          "exp.yaml:3:23");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  collect: {log: ../x.csv}\n", "no '/'");
-  refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n  track: {duration: 2}\n  measures: {skip: 3}\n",
+  refuses("control:\n  trajectory: " + kCircle + "\n  collect: {duration: abc}\n", "exp.yaml:3:23");
+  refuses("control:\n  trajectory: " + kCircle + "\n  collect: {log: ../x.csv}\n", "no '/'");
+  refuses("control:\n  trajectory: " + kCircle + "\n  track: {duration: 2}\n  measures: {skip: 3}\n",
           "control.measures.skip: expected less than control.track.duration");
+  refuses("control:\n  trajectory: " + kCircle + "\n  feedback_gain: 2\n",
+          "exp.yaml:3:18: control.feedback_gain: now a parameter of the controller plugin");
   refuses("control:\n  feedback_gain: 2\n", "control.trajectory: missing");
   refuses("control: 3\n", "control: expected a map");
+}
+
+TEST_CASE("control: the plugins' parameters are refused at FILE:LINE:COL", "[control][config]") {
+  auto refuses = [](const std::string& yaml, const std::string& words) {
+    CHECK_THROWS_WITH(build_text(yaml), Catch::Contains(words));
+  };
+  // Checked against the plugin's ParamSpecs.
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre_from_q: [0, -1.2, 1.5], radius: -1}}\n",
+          "exp.yaml:2:80: control.trajectory.params.radius: expected a number in (0, inf)");
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre_from_q: [0, -1.2, 1.5], plane: xx}}\n",
+          "control.trajectory.params.plane: expected one of");
+  refuses("control:\n  trajectory: " + kCircle + "\n  controller: {plugin: resolved_rate, params: {damping: -1}}\n",
+          "exp.yaml:3:57: control.controller.params.damping: expected a number in [0, inf)");
+  refuses("control:\n  trajectory: " + kCircle + "\n  controller: {plugin: resolved_rat}\n",
+          "exp.yaml:3:25: control.controller: no controller plugin 'resolved_rat'; available: resolved_rate");
+  refuses("control:\n  trajectory: {plugin: square}\n", "no trajectory plugin 'square'; available: circle");
+  // Checked by the plugin, located at the parameter that set it.
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre_from_q: [0, -1.2]}}\n",
+          "exp.yaml:2:54: control.trajectory.params.centre_from_q: expected a list of 3 numbers");
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre: [0, 0, 0.5], centre_from_q: [0, -1.2, 1.5]}}\n",
+          "exactly one of centre");
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre: [0, 0, 0.5]}}\n",
+          "control.trajectory.params.ik_guess_q: expected joint angles near the path's start");
+  // A start out of reach is refused before anything runs.
+  refuses("control:\n  trajectory: {plugin: circle, params: {centre: [3, 0, 0], ik_guess_q: [0, -1.2, 1.5]}}\n",
+          "no joint angles reach");
 }

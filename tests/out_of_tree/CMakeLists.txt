@@ -1,11 +1,13 @@
 # The installed SDK end to end: install this build to a scratch prefix, build the example
-# plugin project against it with find_package(colearn), and check that the installed
-# `colearn plugins` finds it through COLEARN_PLUGIN_PATH. Needs a complete build (the
-# install copies every target), so it runs after `cmake --build`, as ctest does.
+# plugin projects against it with find_package(colearn) (an activation; a controller and a
+# trajectory), check that the installed `colearn plugins` finds them through
+# COLEARN_PLUGIN_PATH, and run a reduced offline-vs-online study with the out-of-tree pair.
+# Needs a complete build (the install copies every target), so it runs after
+# `cmake --build`, as ctest does.
 # The example is built with this build's compiler and flags (a sanitizer build's plugins
 # must be instrumented like the host that loads them).
 add_test(NAME out_of_tree_plugin
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_out_of_tree.sh ${PROJECT_BINARY_DIR}
                  ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_COMMAND} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CXX_COMPILER} "${CMAKE_CXX_FLAGS}" "${CMAKE_EXE_LINKER_FLAGS}" "${CMAKE_MODULE_LINKER_FLAGS}")
-set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 300)
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 900)

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR [CXX CXX_FLAGS EXE_LDFLAGS MODULE_LDFLAGS]
-# Installs BUILD_DIR to a scratch prefix, builds example_plugin/ against the installed
-# package (with colearn's compiler and flags), and checks the installed colearn against
-# it. Every step says what it checks; the first failure stops the script with a message
+# Installs BUILD_DIR to a scratch prefix, builds example_plugin/ (an activation) and
+# example_control/ (a controller and a trajectory) against the installed package (with
+# colearn's compiler and flags), and checks the installed colearn against them: listed,
+# found through plugin_path:, and a control experiment run with the out-of-tree pair. Every step says what it checks; the first failure stops the script with a message
 # and exit status 1.
 set -euo pipefail
 build=$1 here=$2 cmake=$3 source=$4
@@ -88,5 +89,59 @@ if out=$(COLEARN_DATA_DIR=$source/data "$colearn" validate "$work/no_plugin_path
   fail "without plugin_path the experiment should not validate, but it did: $out"
 fi
 grep -q "softsign" <<< "$out" || fail "without plugin_path the error should name softsign: $out"
+
+step "building $here/example_control against the installed package (Release by default) and installing it"
+# No CMAKE_BUILD_TYPE here: the example's own CMakeLists must choose Release.
+"$cmake" -S "$here/example_control" -B "$work/control" -DCMAKE_PREFIX_PATH="$prefix" \
+  "${compiler_args[@]+"${compiler_args[@]}"}" \
+  > "$work/control-configure.log" 2>&1 || { cat "$work/control-configure.log"; fail "configuring example_control"; }
+grep -q "^CMAKE_BUILD_TYPE:STRING=Release$" "$work/control/CMakeCache.txt" ||
+  fail "example_control does not build Release by default: $(grep CMAKE_BUILD_TYPE "$work/control/CMakeCache.txt")"
+"$cmake" --build "$work/control" -j2 > "$work/control-build.log" 2>&1 || { cat "$work/control-build.log"; fail "building example_control"; }
+control_plugins=$work/control_prefix/lib/colearn/plugins
+"$cmake" --install "$work/control" --prefix "$work/control_prefix" > "$work/control-install.log" 2>&1 ||
+  { cat "$work/control-install.log"; fail "installing example_control"; }
+for lib in libcolearn_controller_pi_resolved_rate.so libcolearn_trajectory_ellipse.so; do
+  [[ -f $control_plugins/$lib ]] || fail "cmake --install did not put $lib in $control_plugins"
+done
+
+step "checking the installed colearn lists the out-of-tree controller and trajectory with their parameters"
+listing=$(COLEARN_PLUGIN_PATH=$control_plugins "$colearn" plugins) || fail "colearn plugins exited with $?"
+grep -q "^controller pi_resolved_rate 1.0.0: " <<< "$listing" || fail "pi_resolved_rate is not listed:"$'\n'"$listing"
+grep -q "^trajectory ellipse 1.0.0: " <<< "$listing" || fail "ellipse is not listed:"$'\n'"$listing"
+grep -q "integral_gain: real = 0.5 \[1/s^2\], in \[0, inf); " <<< "$listing" ||
+  fail "pi_resolved_rate's parameters are not listed:"$'\n'"$listing"
+grep -q "^plugins per kind: activation [0-9]*, dataset [0-9]*, learner [0-9]*, plant [0-9]*, controller 3, trajectory 3$" \
+  <<< "$listing" || fail "the listing does not count six kinds with the out-of-tree pair:"$'\n'"$listing"
+if grep -q "refused libraries" <<< "$listing"; then fail "libraries were refused:"$'\n'"$listing"; fi
+
+step "running the offline-vs-online study (reduced) with the out-of-tree controller and trajectory"
+experiment=$work/control.yaml
+sed "s|@PLUGIN_DIR@|$control_plugins|" "$here/control_experiment.yaml.in" > "$experiment"
+"$colearn" validate "$experiment" > "$work/control-validate.log" 2>&1 ||
+  { cat "$work/control-validate.log"; fail "colearn validate $experiment"; }
+run=$(cd "$work" && "$colearn" run "$experiment" --quiet --out "$work/runs" 2> "$work/control-run.log" | tail -n 1) ||
+  { cat "$work/control-run.log"; fail "colearn run $experiment"; }
+summary=$run/summary.json
+[[ -f $summary ]] || { cat "$work/control-run.log"; fail "the run wrote no $summary"; }
+python3 - "$summary" "$control_plugins" <<'PY' || fail "the run's summary.json is not what the out-of-tree pair should give: $summary"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["status"] == "completed", s["status"]
+used = s["versions"]["plugins"]
+for role, name in (("controller", "pi_resolved_rate"), ("trajectory", "ellipse")):
+    assert used[role]["name"] == name, used[role]
+    assert used[role]["path"].startswith(sys.argv[2] + "/"), used[role]
+control = s["control"]
+assert control["trajectory"]["description"].startswith("ellipse:"), control["trajectory"]
+assert control["controller"]["description"].startswith("pi_resolved_rate:"), control["controller"]
+final = s["final"]
+for key in ("frozen_rms_error", "online_rms_error", "online_over_frozen_rms"):
+    assert key in final, key
+# Both modes track the ellipse (semi-axes 8 and 4 cm) to within a centimetre.
+assert final["frozen_rms_error"] < 0.01 and final["online_rms_error"] < 0.01, final
+print("out_of_tree: frozen rms %.3g m, online rms %.3g m, online/frozen %.3g"
+      % (final["frozen_rms_error"], final["online_rms_error"], final["online_over_frozen_rms"]))
+PY
 
 step "ok"

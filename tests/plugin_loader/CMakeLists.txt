@@ -27,12 +27,17 @@ colearn_add_fixture_plugin(wrong_api SOURCE fixtures/broken_info.cpp DEFINITIONS
 colearn_add_fixture_plugin(wrong_size SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_SIZE)
 colearn_add_fixture_plugin(wrong_abi SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_ABI)
 colearn_add_fixture_plugin(wrong_kind SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_WRONG_KIND)
+# One past the last kind this colearn knows (trajectory = 6).
+colearn_add_fixture_plugin(kind_past_last SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_KIND_PAST_LAST)
+# The two kinds of a closed loop, each well formed.
+colearn_add_fixture_plugin(controller SOURCE fixtures/good_controller.cpp)
+colearn_add_fixture_plugin(trajectory SOURCE fixtures/good_trajectory.cpp)
 colearn_add_fixture_plugin(empty_name SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_EMPTY_NAME)
 colearn_add_fixture_plugin(throwing_specs SOURCE fixtures/broken_info.cpp DEFINITIONS FIXTURE_THROWING_SPECS)
 colearn_add_fixture_plugin(no_entry SOURCE fixtures/no_entry.cpp)
 colearn_add_fixture_plugin(unresolved_symbol SOURCE fixtures/unresolved_symbol.cpp)
 
-colearn_add_test(test_plugin_loader SOURCES test_registry.cpp test_listing.cpp test_malformed.cpp)
+colearn_add_test(test_plugin_loader SOURCES test_registry.cpp test_listing.cpp test_malformed.cpp test_control_kinds.cpp)
 target_compile_definitions(test_plugin_loader PRIVATE COLEARN_FIXTURE_PLUGIN_DIR="${COLEARN_FIXTURE_PLUGIN_DIR}")
 get_property(fixture_targets GLOBAL PROPERTY COLEARN_FIXTURE_TARGETS)
 add_dependencies(test_plugin_loader ${fixture_targets})

@@ -48,7 +48,7 @@ TEST_CASE("JSON listing: typed defaults, ranges, refusals") {
   CHECK(listing.at("abi_tag") == COLEARN_ABI_TAG);
   CHECK(listing.at("colearn_version") == colearn::framework_version());
 
-  REQUIRE(listing.at("plugins").size() == 1);
+  REQUIRE(listing.at("plugins").size() == 3);  // by kind: activation, controller, trajectory
   const auto& plugin = listing.at("plugins").at(0);
   CHECK(plugin.at("kind") == "activation");
   CHECK(plugin.at("name") == "fixture_good");
@@ -63,7 +63,11 @@ TEST_CASE("JSON listing: typed defaults, ranges, refusals") {
   CHECK(scale.at("max").is_null());
   CHECK(plugin.at("parameters").at(1).at("default") == false);
 
-  CHECK(listing.at("refused").size() == 8);
+  CHECK(listing.at("plugins").at(1).at("kind") == "controller");
+  CHECK(listing.at("plugins").at(2).at("kind") == "trajectory");
+  CHECK(listing.at("kinds") ==
+        nlohmann::json::array({"activation", "dataset", "learner", "plant", "controller", "trajectory"}));
+  CHECK(listing.at("refused").size() == 9);
   bool found_api = false;
   for (const auto& r : listing.at("refused"))
     found_api = found_api || (r.at("library") == fixture_path("wrong_api") &&

@@ -70,8 +70,10 @@ TEST_CASE("scan keeps the good fixture and records every broken one with a reaso
   PluginRegistry registry;
   registry.scan({kFixtureDir});
 
-  REQUIRE(registry.plugins().size() == 1);
-  const auto& good = registry.plugins().front();
+  // The activation fixture and the controller and trajectory fixtures (test_control_kinds.cpp).
+  REQUIRE(registry.plugins().size() == 3);
+  REQUIRE(registry.find(PluginKind::Activation, "fixture_good") != nullptr);
+  const auto& good = *registry.find(PluginKind::Activation, "fixture_good");
   CHECK(good.kind == PluginKind::Activation);
   CHECK(good.name == "fixture_good");
   CHECK(good.version == "1.2.3");
@@ -82,8 +84,8 @@ TEST_CASE("scan keeps the good fixture and records every broken one with a reaso
   CHECK(registry.names(PluginKind::Activation) == std::vector<std::string>{"fixture_good"});
   CHECK(registry.names(PluginKind::Learner).empty());
 
-  for (const char* stem : {"good_duplicate", "wrong_api", "wrong_size", "wrong_abi", "wrong_kind", "empty_name",
-                           "throwing_specs", "unresolved_symbol"}) {
+  for (const char* stem : {"good_duplicate", "wrong_api", "wrong_size", "wrong_abi", "wrong_kind", "kind_past_last",
+                           "empty_name", "throwing_specs", "unresolved_symbol"}) {
     INFO(stem);
     const auto* refused = refusal_of(registry, fixture(stem));
     REQUIRE(refused != nullptr);
@@ -91,12 +93,12 @@ TEST_CASE("scan keeps the good fixture and records every broken one with a reaso
   }
   // Not a plugin at all: skipped without comment.
   CHECK(refusal_of(registry, fixture("no_entry")) == nullptr);
-  CHECK(registry.refused().size() == 8);
+  CHECK(registry.refused().size() == 9);
 
   // Scanning again changes nothing: known paths are not retried or re-reported.
   registry.scan({kFixtureDir, kFixtureDir});
-  CHECK(registry.plugins().size() == 1);
-  CHECK(registry.refused().size() == 8);
+  CHECK(registry.plugins().size() == 3);
+  CHECK(registry.refused().size() == 9);
 }
 
 TEST_CASE("each handshake refusal names the file and what differed") {
@@ -121,7 +123,10 @@ TEST_CASE("each handshake refusal names the file and what differed") {
   }
   SECTION("unknown kind") {
     const std::string path = fixture("wrong_kind");
-    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("plugin kind 9"));
+    REQUIRE_THROWS_WITH(registry.load(path), Contains(path) && Contains("plugin kind 9") &&
+                                                 Contains("5 controller, 6 trajectory"));
+    const std::string past = fixture("kind_past_last");
+    REQUIRE_THROWS_WITH(registry.load(past), Contains(past) && Contains("plugin kind 7"));
   }
   SECTION("empty name") {
     const std::string path = fixture("empty_name");
@@ -173,19 +178,19 @@ TEST_CASE("loading the same library twice returns the first record") {
                           Contains(fixture("good")));
   // scan of a folder holding an already loaded file does not refuse it as its own duplicate.
   registry.scan({kFixtureDir});
-  CHECK(registry.plugins().size() == 1);
+  CHECK(registry.plugins().size() == 3);  // the controller and trajectory fixtures join
   CHECK(refusal_of(registry, fixture("good")) == nullptr);
 }
 
 TEST_CASE("require() lists what is available and why a library was refused") {
   PluginRegistry registry;
   registry.scan({kFixtureDir});
-  CHECK(&registry.require(PluginKind::Activation, "fixture_good") == &registry.plugins().front());
+  CHECK(&registry.require(PluginKind::Activation, "fixture_good") == registry.find(PluginKind::Activation, "fixture_good"));
   CHECK(registry.find(PluginKind::Learner, "fixture_good") == nullptr);
 
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Activation, "softplus"),
                       Contains("no activation plugin 'softplus'; available: fixture_good") &&
-                          Contains("8 other plugin libraries were refused"));
+                          Contains("9 other plugin libraries were refused"));
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "sgd"), Contains("no learner plugin 'sgd'; available: (none)"));
   // The refused library whose file name matches is quoted with its reason.
   REQUIRE_THROWS_WITH(registry.require(PluginKind::Learner, "wrong_api"),
@@ -196,7 +201,7 @@ TEST_CASE("require() lists what is available and why a library was refused") {
                           Contains("refused " + fixture("wrong_abi") + ": " + fixture("wrong_abi") +
                                    " (learner plugin 'fixture_broken') was built with compiler/ABI") &&
                           Contains("refused " + fixture("throwing_specs") + ": ") &&
-                          Contains("6 other plugin libraries were refused"));
+                          Contains("7 other plugin libraries were refused"));
 }
 
 TEST_CASE("objects keep their library loaded after the registry is gone") {

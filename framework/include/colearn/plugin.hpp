@@ -20,16 +20,29 @@
 #include <type_traits>
 
 #include "colearn/activation.hpp"
+#include "colearn/controller.hpp"
 #include "colearn/dataset.hpp"
 #include "colearn/export.hpp"
 #include "colearn/learner.hpp"
 #include "colearn/params.hpp"
 #include "colearn/plant.hpp"
+#include "colearn/trajectory.hpp"
 #include "colearn/version.hpp"
 
 namespace colearn {
 
-enum class PluginKind : std::uint32_t { Activation = 1, Dataset = 2, Learner = 3, Plant = 4 };
+enum class PluginKind : std::uint32_t {
+  Activation = 1,
+  Dataset = 2,
+  Learner = 3,
+  Plant = 4,
+  Controller = 5,
+  Trajectory = 6,
+};
+
+/// Every kind, in PluginKind order (listings, messages).
+inline constexpr PluginKind kAllPluginKinds[] = {PluginKind::Activation, PluginKind::Dataset,    PluginKind::Learner,
+                                                 PluginKind::Plant,      PluginKind::Controller, PluginKind::Trajectory};
 
 const char* to_string(PluginKind kind);
 
@@ -57,6 +70,14 @@ struct KindOf<Learner> {
 template <>
 struct KindOf<Plant> {
   static constexpr PluginKind value = PluginKind::Plant;
+};
+template <>
+struct KindOf<Controller> {
+  static constexpr PluginKind value = PluginKind::Controller;
+};
+template <>
+struct KindOf<Trajectory> {
+  static constexpr PluginKind value = PluginKind::Trajectory;
 };
 
 extern "C" {

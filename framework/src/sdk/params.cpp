@@ -34,6 +34,8 @@ const char* to_string(PluginKind kind) {
     case PluginKind::Dataset: return "dataset";
     case PluginKind::Learner: return "learner";
     case PluginKind::Plant: return "plant";
+    case PluginKind::Controller: return "controller";
+    case PluginKind::Trajectory: return "trajectory";
   }
   return "unknown";
 }

@@ -1,6 +1,7 @@
 // The `robot_log` dataset: Jacobian-learning samples from a robot log CSV, such as the one
-// the control task's data collection writes (host/tasks/control/collect.hpp) or one exported
-// from a real arm. See README.md.
+// the control task's data collection writes or one exported from a real arm. The columns
+// and the input normalisation are the SDK's robot-log contract (colearn/robot_log.hpp).
+// See README.md.
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "colearn/dataset.hpp"
 #include "colearn/error.hpp"
 #include "colearn/plugin.hpp"
+#include "colearn/robot_log.hpp"
 
 namespace colearn::robot_log {
 namespace {
@@ -33,7 +35,7 @@ ParamSpecs robot_log_params() {
   };
 }
 
-/// One parsed log: columns as in robot_log_columns() (t, q.., q_dot.., x.., x_dot..).
+/// One parsed log: columns as in robot_log::columns() (t, q.., q_dot.., x.., x_dot..).
 struct LogTable {
   Eigen::Index joints = 0;
   Eigen::MatrixXd rows;  // (samples x columns)
@@ -94,14 +96,7 @@ class LineReader {
   std::size_t number_ = 0;
 };
 
-std::string column_name(std::size_t column, std::size_t joints) {
-  if (column == 0) return "t";
-  const std::size_t j = column - 1;
-  if (j < joints) return fmt::format("q{}", j);
-  if (j < 2 * joints) return fmt::format("q_dot{}", j - joints);
-  if (j < 2 * joints + 3) return fmt::format("x{}", j - 2 * joints);
-  return fmt::format("x_dot{}", j - 2 * joints - 3);
-}
+using robot_log::column_name;
 
 std::size_t count_cells(const std::string& line) {
   return static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
@@ -110,7 +105,7 @@ std::size_t count_cells(const std::string& line) {
 /// The number of joints the header declares; refuses any other header, naming the first
 /// column that differs.
 std::size_t read_header(const std::string& path, const std::string& line) {
-  const char* const layout = "t,q0,..,q{r-1},q_dot0,..,q_dot{r-1},x0,x1,x2,x_dot0,x_dot1,x_dot2";
+  const char* const layout = robot_log::layout();
   const std::size_t columns = count_cells(line);
   if (columns < 9 || (columns - 7) % 2 != 0)
     throw Error(fmt::format("{}:1: expected the header '{}' (2r + 7 columns for r joints, e.g. "
@@ -159,7 +154,7 @@ LogTable read_log(const std::string& path) {
   std::string line;
   if (!lines.next(line)) throw Error(fmt::format("{}:1: expected a header line, the file is empty", path));
   const std::size_t joints = read_header(path, line);
-  const std::size_t columns = 2 * joints + 7;
+  const std::size_t columns = robot_log::column_count(joints);
   std::vector<double> values;
   while (lines.next(line)) {
     if (line.empty()) {
@@ -208,7 +203,7 @@ class RobotLog final : public Dataset {
       test_rows = test.rows;
       split_text = fmt::format("test from {}", test_file);
     } else {
-      const Eigen::Index held_out = static_cast<Eigen::Index>(std::floor(params.get_real("test_fraction") * n));
+      const Eigen::Index held_out = n - robot_log::training_rows(n, params.get_real("test_fraction"));
       if (n - held_out < 1) throw ConfigError("test_fraction", fmt::format("at least one training row (the log has {})", n));
       train_rows = table.rows.topRows(n - held_out);
       test_rows = table.rows.bottomRows(held_out);
@@ -216,16 +211,9 @@ class RobotLog final : public Dataset {
     }
 
     // Normalisation: mean and population std of the training angles, unless given.
-    const auto train_q = train_rows.middleCols(1, r);
-    mean_ = train_q.colwise().mean().transpose();
-    std_ = ((train_q.rowwise() - mean_.transpose()).array().square().colwise().sum() /
-            static_cast<double>(train_q.rows()))
-               .sqrt()
-               .transpose();
-    for (Eigen::Index j = 0; j < r; ++j)
-      if (!(std_(j) > 1e-12)) std_(j) = 1.0;  // a joint that never moved: leave it unscaled
-    take_given("input_mean", params.get_real_list("input_mean"), mean_);
-    take_given("input_std", params.get_real_list("input_std"), std_);
+    normaliser_ = RobotLogNormaliser::from_training_angles(train_rows.middleCols(robot_log::q_column(), r));
+    take_given("input_mean", params.get_real_list("input_mean"), normaliser_.mean);
+    take_given("input_std", params.get_real_list("input_std"), normaliser_.std);
 
     fill(train_rows, r, train_);
     fill(test_rows, r, test_);
@@ -264,17 +252,15 @@ class RobotLog final : public Dataset {
   }
 
   void fill(const Eigen::MatrixXd& rows, Eigen::Index r, SplitData& split) const {
-    split.inputs = ((rows.middleCols(1, r).rowwise() - mean_.transpose()).array().rowwise() / std_.transpose().array())
-                       .matrix()
-                       .transpose();
-    split.regressors = rows.middleCols(1 + r, r).transpose();
-    split.targets = rows.middleCols(4 + 2 * r, 3).transpose();
+    split.inputs = normaliser_.apply_rows(rows.middleCols(robot_log::q_column(), r));
+    split.regressors = rows.middleCols(robot_log::q_dot_column(r), r).transpose();
+    split.targets = rows.middleCols(robot_log::x_dot_column(r), 3).transpose();
   }
 
   const SplitData& data(Split split) const { return split == Split::Train ? train_ : test_; }
 
   DatasetInfo info_;
-  Eigen::VectorXd mean_, std_;
+  RobotLogNormaliser normaliser_;
   SplitData train_, test_;
 };
 

@@ -14,6 +14,7 @@
 #include "host/config/resolve.hpp"
 #include "host/tasks/control/control_config.hpp"
 #include "host/tasks/control/control_task.hpp"
+#include "host/tasks/control/trajectory.hpp"
 #include "host/run/console/interrupt.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
@@ -79,7 +80,7 @@ void validate_one(const config::Experiment& experiment, const PluginRegistry& re
     const ResolvedPlugin plant = resolve_plugin(*experiment.plant, PluginKind::Plant, registry, context);
     if (built.plants.insert(section_key(*experiment.plant, experiment.control)).second) {
       const auto made_plant = create_plugin<Plant>(plant, *experiment.plant, registry, context);
-      control::parse_control(experiment.control, made_plant->info().joints);
+      control::build_control_plugins(control::parse_control(experiment.control), *made_plant, registry, context, nullptr);
     }
   }
 }

@@ -56,6 +56,15 @@ nlohmann::json default_json(const ParamSpec& spec) {
       spec.default_value);
 }
 
+/// "activation 4, dataset 2, learner 2, plant 1, controller 2, trajectory 2": every kind
+/// this colearn knows, also those with no plugin found.
+std::string kind_counts(const PluginRegistry& registry) {
+  std::string out;
+  for (PluginKind kind : kAllPluginKinds)
+    out += fmt::format("{}{} {}", out.empty() ? "" : ", ", to_string(kind), registry.names(kind).size());
+  return out;
+}
+
 nlohmann::json optional_json(const std::optional<double>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
@@ -76,6 +85,7 @@ std::string format_plugin_listing(const PluginRegistry& registry) {
     out += "  parameters:\n";
     for (const auto& spec : record->params) out += "    " + parameter_line(spec) + "\n";
   }
+  if (!records.empty()) out += "\nplugins per kind: " + kind_counts(registry) + "\n";
   if (!registry.refused().empty()) {
     out += "\nrefused libraries:\n";
     // Reasons are whole sentences that usually start with the path already.
@@ -113,8 +123,11 @@ nlohmann::json plugin_listing_json(const PluginRegistry& registry) {
   }
   nlohmann::json refused = nlohmann::json::array();
   for (const auto& r : registry.refused()) refused.push_back({{"library", r.path}, {"reason", r.reason}});
+  nlohmann::json kinds = nlohmann::json::array();
+  for (PluginKind kind : kAllPluginKinds) kinds.push_back(to_string(kind));
   return {{"colearn_version", framework_version()},
           {"api_version", COLEARN_API_VERSION},
+          {"kinds", std::move(kinds)},
           {"abi_tag", COLEARN_ABI_TAG},
           {"plugins", std::move(plugins)},
           {"refused", std::move(refused)}};

@@ -19,11 +19,14 @@ namespace colearn::host {
 ///       parameters:
 ///         lr: real = 0.01, in (0, inf); step size
 ///
+///     plugins per kind: activation 4, dataset 2, learner 2, plant 1, controller 2, trajectory 2
+///
 ///     refused libraries:
 ///       /path/libold.so: built against colearn plugin API 2, ...
 std::string format_plugin_listing(const PluginRegistry& registry);
 
-/// The same as JSON: {"colearn_version", "api_version", "abi_tag", "plugins": [{"kind",
+/// The same as JSON: {"colearn_version", "api_version", "kinds" (every kind's name, in
+/// PluginKind order), "abi_tag", "plugins": [{"kind",
 /// "name", "version", "summary", "library", "parameters": [{"name", "type", "default",
 /// "default_text", "unit", "min", "min_exclusive", "max", "max_exclusive", "choices",
 /// "non_empty", "doc"}]}], "refused": [{"library", "reason"}]}. Optional fields are

@@ -30,7 +30,15 @@ using LibraryPtr = std::shared_ptr<boost::dll::shared_library>;
 /// Kinds as the handshake stores them (PluginKind's underlying values).
 bool is_known_kind(std::uint32_t kind) {
   return kind >= static_cast<std::uint32_t>(PluginKind::Activation) &&
-         kind <= static_cast<std::uint32_t>(PluginKind::Plant);
+         kind <= static_cast<std::uint32_t>(PluginKind::Trajectory);
+}
+
+/// "1 activation, 2 dataset, ..., 6 trajectory": for the unknown-kind refusal.
+std::string known_kinds_text() {
+  std::string out;
+  for (PluginKind kind : kAllPluginKinds)
+    out += fmt::format("{}{} {}", out.empty() ? "" : ", ", static_cast<std::uint32_t>(kind), to_string(kind));
+  return out;
 }
 
 /// The identity of a library file: absolute, symlinks resolved, so "./a.so" and a
@@ -127,9 +135,8 @@ Attempt try_open(const std::string& path) {
                               "shared between them, rebuild it with the same compiler as colearn",
                               path, identity, abi_tag, COLEARN_ABI_TAG));
   if (!is_known_kind(info->kind))
-    return refuse(fmt::format("{}{} declares plugin kind {}, which this colearn does not know (expected 1 activation, "
-                              "2 dataset, 3 learner or 4 plant)",
-                              path, identity, info->kind));
+    return refuse(fmt::format("{}{} declares plugin kind {}, which this colearn does not know (expected {})", path,
+                              identity, info->kind, known_kinds_text()));
   if (info->name == nullptr || info->name[0] == '\0')
     return refuse(fmt::format("{} declares an empty plugin name", path));
   if (info->create == nullptr || info->destroy == nullptr || info->param_specs == nullptr)

@@ -2,21 +2,11 @@
 
 #include <cmath>
 
-#include <fmt/format.h>
 
-#include "host/tasks/control/tracking.hpp"
 #include "colearn/random.hpp"
+#include "colearn/robot_log.hpp"
 
 namespace colearn::host::control {
-
-std::vector<std::string> robot_log_columns(Eigen::Index joints) {
-  std::vector<std::string> columns{"t"};
-  for (Eigen::Index j = 0; j < joints; ++j) columns.push_back(fmt::format("q{}", j));
-  for (Eigen::Index j = 0; j < joints; ++j) columns.push_back(fmt::format("q_dot{}", j));
-  for (int i = 0; i < 3; ++i) columns.push_back(fmt::format("x{}", i));
-  for (int i = 0; i < 3; ++i) columns.push_back(fmt::format("x_dot{}", i));
-  return columns;
-}
 
 SmoothPerturbation::SmoothPerturbation(Eigen::Index joints, double sigma, double time_constant, double dt,
                                        std::uint64_t seed)
@@ -32,23 +22,24 @@ void SmoothPerturbation::advance() {
   }
 }
 
-CollectedLog collect_around_circle(Plant& plant, const CollectSetup& setup, const std::atomic<bool>* interrupted) {
+CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& trajectory, const CollectSetup& setup,
+                     const std::atomic<bool>* interrupted) {
   const PlantInfo info = plant.info();
   const Eigen::Index r = info.joints;
   const double dt = info.sample_period;
   const Eigen::Index steps = static_cast<Eigen::Index>(std::llround(setup.config.duration / dt));
 
   CollectedLog log;
-  log.columns = robot_log_columns(r);
+  log.columns = robot_log::columns(static_cast<std::size_t>(r));
   log.rows.setZero(steps, static_cast<Eigen::Index>(log.columns.size()));
   PlantMeasurement now(info), next(info);
   Eigen::VectorXd x_model(3), q_dot_cmd(r);
   Eigen::MatrixXd jacobian(3, r);
   Eigen::Vector3d x, x_d, x_dot_d;
-  DampedPseudoInverse inverse(setup.damping);
   SmoothPerturbation perturbation(r, setup.config.perturbation, setup.config.perturbation_time_constant, dt,
                                   setup.seed);
 
+  controller.reset();
   plant.reset(setup.q_start, setup.seed);
   plant.measure(now);
   Eigen::Index k = 0;
@@ -58,12 +49,12 @@ CollectedLog collect_around_circle(Plant& plant, const CollectSetup& setup, cons
       break;
     }
     const double t = static_cast<double>(k) * dt;
-    setup.circle.at(t, x_d, x_dot_d);
+    trajectory.at(t, x_d, x_dot_d);
     x = now.x;
     // The true model at the measured (noisy) angles: what a controller with a perfect
     // kinematic model but real sensors would command.
     plant.kinematics(now.q, x_model, jacobian);
-    inverse.solve(jacobian, reference_velocity(x, x_d, x_dot_d, setup.feedback_gain), q_dot_cmd);
+    controller.command(ControlInput(t, now.q, x, x_d, x_dot_d, jacobian), q_dot_cmd);
     q_dot_cmd += perturbation.value();
     perturbation.advance();
     plant.apply(q_dot_cmd);
@@ -71,10 +62,10 @@ CollectedLog collect_around_circle(Plant& plant, const CollectSetup& setup, cons
 
     auto row = log.rows.row(k);
     row(0) = t;
-    row.segment(1, r) = now.q.transpose();
-    row.segment(1 + r, r) = next.q_dot.transpose();
-    row.segment(1 + 2 * r, 3) = now.x.transpose();
-    row.segment(4 + 2 * r, 3) = next.x_dot.transpose();
+    row.segment(robot_log::q_column(), r) = now.q.transpose();
+    row.segment(robot_log::q_dot_column(r), r) = next.q_dot.transpose();
+    row.segment(robot_log::x_column(r), 3) = now.x.transpose();
+    row.segment(robot_log::x_dot_column(r), 3) = next.x_dot.transpose();
     std::swap(now, next);
   }
   log.rows.conservativeResize(k, Eigen::NoChange);

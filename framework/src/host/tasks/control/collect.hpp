@@ -1,7 +1,10 @@
-// Data collection around C1 (SPEC.md 6, paper: "training data were manually collected
-// around circle C1"): the plant follows C1 with its TRUE Jacobian (plant.kinematics, eq.
-// 44 with J in place of J_hat) plus a smooth seeded random joint velocity, so the log
-// covers a band of joint space around the circle rather than one curve.
+// Data collection along the reference (SPEC.md 6, paper: "training data were manually
+// collected around circle C1"): the controller plugin follows the trajectory plugin with
+// the plant's TRUE Jacobian (plant.kinematics, eq. 44 with J in place of J_hat) plus a
+// smooth seeded random joint velocity (the excitation, a setting of the control task:
+// control.collect.perturbation*), so the log covers a band of joint space around the
+// path rather than one curve. The log's columns are the robot-log contract
+// (colearn/robot_log.hpp).
 #pragma once
 
 #include <atomic>
@@ -12,23 +15,16 @@
 
 #include <Eigen/Core>
 
+#include "colearn/controller.hpp"
 #include "colearn/plant.hpp"
+#include "colearn/trajectory.hpp"
 #include "host/tasks/control/control_config.hpp"
-#include "host/tasks/control/trajectory.hpp"
 
 namespace colearn::host::control {
 
-/// Column names of a robot log with r joints: t, q0.., q_dot0.., x0..x2, x_dot0..x_dot2.
-/// Row k holds q_k and x_k at the start of period k and q_dot_k, x_dot_k over it, so that
-/// x_dot_k ~ J(q_k) q_dot_k (eq. 41). This is what the `robot_log` dataset reads.
-std::vector<std::string> robot_log_columns(Eigen::Index joints);
-
 struct CollectSetup {
-  Circle circle;
   Eigen::VectorXd q_start;  // active joints, on x_d(0)
   CollectConfig config;
-  double feedback_gain = 2.0;
-  double damping = 0.01;
   std::uint64_t seed = 1;  // plant noise and perturbation
 };
 
@@ -56,6 +52,7 @@ class SmoothPerturbation {
 };
 
 /// Runs the collection for config.duration seconds. Allocates only before the loop.
-CollectedLog collect_around_circle(Plant& plant, const CollectSetup& setup, const std::atomic<bool>* interrupted);
+CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& trajectory, const CollectSetup& setup,
+                     const std::atomic<bool>* interrupted);
 
 }  // namespace colearn::host::control

@@ -1,6 +1,7 @@
 #include "host/tasks/control/control_config.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -85,23 +86,6 @@ class SectionReader {
     return v->as_bool();
   }
 
-  /// A list of exactly `size` numbers.
-  std::optional<Eigen::VectorXd> vector(const std::string& key, Eigen::Index size) const {
-    const Node* v = find(key);
-    if (!v) return std::nullopt;
-    if (!v->is_sequence() || static_cast<Eigen::Index>(v->items.size()) != size)
-      throw LocatedError(v->where, fmt::format("{}: expected a list of {} numbers", name(key), size));
-    Eigen::VectorXd out(size);
-    for (Eigen::Index i = 0; i < size; ++i) {
-      const Node& item = v->items[static_cast<std::size_t>(i)];
-      if (!item.is_scalar()) throw LocatedError(item.where, fmt::format("{}[{}]: expected a number", name(key), i));
-      out(i) = item.as_double();
-      if (!std::isfinite(out(i)))
-        throw LocatedError(item.where, fmt::format("{}[{}]: expected a finite number", name(key), i));
-    }
-    return out;
-  }
-
   const Node& where_node() const { return *node_; }
   bool present() const { return node_ != nullptr && !node_->is_null(); }
 
@@ -110,36 +94,59 @@ class SectionReader {
   std::string section_;
 };
 
+/// `control.<key>: {plugin: NAME, params: {...}}`. `fallback` names the plugin when the
+/// section is absent ("" = the section is required); `example` shows the form in messages.
+config::PluginChoice read_plugin_section(const SectionReader& top, const Node& control, const std::string& key,
+                                         const std::string& fallback, const std::string& example) {
+  config::PluginChoice choice;
+  choice.section = top.name(key);
+  choice.where = control.where;
+  choice.plugin_where = control.where;
+  choice.params.where = control.where;
+  const Node* node = top.find(key);
+  if (!node) {
+    if (fallback.empty())
+      throw LocatedError(control.where, fmt::format("{}: missing; give the {} plugin, e.g. {}", choice.section, key, example));
+    choice.plugin = fallback;
+    return choice;
+  }
+  if (!node->is_map() || !node->find("plugin"))
+    throw LocatedError(node->where, fmt::format("{}: expected {{plugin: NAME, params: {{...}}}} (`colearn plugins` lists "
+                                                "the {} plugins), e.g. {}",
+                                                choice.section, key, example));
+  const SectionReader keys(node, choice.section, {"plugin", "params"});
+  choice.where = node->where;
+  choice.plugin = keys.text("plugin", "");
+  choice.plugin_where = keys.find("plugin")->where;
+  if (const Node* params = keys.find("params")) {
+    if (!params->is_map())
+      throw LocatedError(params->where, fmt::format("{}.params: expected a map of parameters, got {}", choice.section,
+                                                    params->describe()));
+    choice.params = *params;
+  } else {
+    choice.params.where = node->where;
+  }
+  return choice;
+}
+
 }  // namespace
 
-ControlConfig parse_control(const Node& control, Eigen::Index joints) {
+ControlConfig parse_control(const Node& control) {
   if (!control.is_map())
     throw LocatedError(control.where, "control: expected a map with trajectory, collect, track (task: control needs it)");
+  // The law's settings moved into the controller plugin's params; say where to.
+  for (const char* moved : {"feedback_gain", "damping"})
+    if (const Node* old = control.find(moved))
+      throw LocatedError(old->where, fmt::format("control.{0}: now a parameter of the controller plugin: "
+                                                 "control.controller: {{plugin: resolved_rate, params: {{{0}: ...}}}}",
+                                                 moved));
   ControlConfig out;
-  const SectionReader top(&control, "control",
-                          {"trajectory", "feedback_gain", "damping", "collect", "track", "measures", "plots"});
-  out.feedback_gain = top.real("feedback_gain", out.feedback_gain, 0.0, true);
-  out.damping = top.real("damping", out.damping, 0.0, false);
+  const SectionReader top(&control, "control", {"trajectory", "controller", "collect", "track", "measures", "plots"});
   out.plots = top.boolean("plots", out.plots);
-
-  const Node* trajectory_node = top.find("trajectory");
-  if (!trajectory_node)
-    throw LocatedError(control.where, "control.trajectory: missing; give the circle C1 (centre or centre_from_q, radius, period, plane)");
-  const SectionReader trajectory(trajectory_node, "control.trajectory",
-                                 {"centre", "centre_from_q", "ik_guess_q", "radius", "period", "plane"});
-  TrajectoryConfig& t = out.trajectory;
-  t.where = trajectory_node->where;
-  if (auto c = trajectory.vector("centre", 3)) t.centre = Eigen::Vector3d((*c)(0), (*c)(1), (*c)(2));
-  t.centre_from_q = trajectory.vector("centre_from_q", joints);
-  t.ik_guess_q = trajectory.vector("ik_guess_q", joints);
-  if (t.centre.has_value() == t.centre_from_q.has_value())
-    throw LocatedError(t.where, "control.trajectory: give exactly one of centre (m) and centre_from_q (rad)");
-  if (t.centre && !t.ik_guess_q)
-    throw LocatedError(t.where, "control.trajectory: with centre, give ik_guess_q (joint angles near the circle's start)");
-  t.radius = trajectory.real("radius", t.radius, 0.0, true);
-  t.period = trajectory.real("period", t.period, 0.0, true);
-  const std::string plane = trajectory.choice("plane", to_string(t.plane), {"xy", "yz", "xz"});
-  circle_plane_from_string(plane, t.plane);
+  out.trajectory = read_plugin_section(top, control, "trajectory", "",
+                                       "{plugin: circle, params: {centre_from_q: [...], radius: 0.1, period: 10}}");
+  out.controller = read_plugin_section(top, control, "controller", kDefaultController,
+                                       "{plugin: resolved_rate, params: {feedback_gain: 2.0, damping: 0.01}}");
 
   const SectionReader collect(top.find("collect"), "control.collect",
                               {"duration", "perturbation", "perturbation_time_constant", "log", "test_fraction"});

@@ -1,6 +1,8 @@
 // The `control:` section of a control experiment, validated strictly (unknown keys, types,
 // ranges => config::LocatedError at FILE:LINE:COL). Every key is documented in
-// docs/robot.md; the defaults here are the documented ones.
+// docs/robot.md; the defaults here are the documented ones. The control law and the
+// reference are plugins (`control.controller`, `control.trajectory`); their parameters
+// are checked against their ParamSpecs when they are built (trajectory.hpp).
 #pragma once
 
 #include <optional>
@@ -9,23 +11,18 @@
 
 #include <Eigen/Core>
 
+#include "host/config/experiment.hpp"
 #include "host/config/node.hpp"
-#include "host/tasks/control/trajectory.hpp"
 
 namespace colearn::host::control {
 
-/// `control.trajectory`: the circle C1. Exactly one of centre / centre_from_q.
-struct TrajectoryConfig {
-  std::optional<Eigen::Vector3d> centre;         // m, base frame
-  std::optional<Eigen::VectorXd> centre_from_q;  // active joint angles whose FK is the centre, rad
-  std::optional<Eigen::VectorXd> ik_guess_q;     // start of the inverse kinematics for x_d(0), rad
-  double radius = 0.1;                           // m
-  double period = 10.0;                          // s
-  CirclePlane plane = CirclePlane::XZ;
-  config::SourceLocation where;
-};
+/// The controller used when `control.controller` is not given: the paper's eq. 44.
+inline constexpr const char* kDefaultController = "resolved_rate";
 
-/// `control.collect`: data collection around C1 with the true Jacobian.
+/// `control.collect`: data collection along the trajectory with the true Jacobian. The
+/// excitation (a smooth random joint velocity added to the controller's command, so the
+/// log covers a band of joint space) is a setting of the task, not of the controller:
+/// every control law collects the same way.
 struct CollectConfig {
   double duration = 60.0;                   // s
   double perturbation = 0.1;                // rad/s: stationary std of the added joint velocity
@@ -54,17 +51,19 @@ struct MeasuresConfig {
 };
 
 struct ControlConfig {
-  TrajectoryConfig trajectory;
-  double feedback_gain = 2.0;  // a (1/s) in eq. 44, for collection and tracking
-  double damping = 0.01;       // lambda (m) of the damped pseudo-inverse (tracking.hpp)
+  /// `control.trajectory: {plugin: NAME, params: {...}}`: the reference (required).
+  config::PluginChoice trajectory;
+  /// `control.controller: {plugin: NAME, params: {...}}`: the law for collection and
+  /// tracking (default: kDefaultController with its default params).
+  config::PluginChoice controller;
   CollectConfig collect;
   TrackConfig track;
   MeasuresConfig measures;
   bool plots = true;  // tracking plots (also off when output.plots is false)
 };
 
-/// Reads and checks `control` (a Map; Null gives an error asking for the section).
-/// `joints` is the plant's r, to check the sizes of joint-angle lists.
-ControlConfig parse_control(const config::Node& control, Eigen::Index joints);
+/// Reads and checks `control` (a Map; Null gives an error asking for the section). The
+/// plugins' params are kept as Nodes; build_control_plugins() validates them.
+ControlConfig parse_control(const config::Node& control);
 
 }  // namespace colearn::host::control

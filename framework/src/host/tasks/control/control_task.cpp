@@ -1,7 +1,8 @@
-// task: control — (i) data collection around C1 with the true Jacobian, (ii) offline
-// training of the learner on that log (the runner's supervised loop: pretrain, finetune),
-// (iii) closed-loop tracking of C1 per mode (frozen, online), (iv) tracking and
-// chattering measures into summary.json, tracking CSVs and plots. docs/robot.md.
+// task: control — (i) data collection along the trajectory plugin's reference with the
+// controller plugin and the true Jacobian, (ii) offline training of the learner on that
+// log (the runner's supervised loop: pretrain, finetune), (iii) closed-loop tracking per
+// mode (frozen, online), (iv) tracking and chattering measures into summary.json,
+// tracking CSVs and plots. docs/robot.md.
 #include "host/tasks/control/control_task.hpp"
 
 #include <chrono>
@@ -13,6 +14,7 @@
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
 #include "host/tasks/control/tracking.hpp"
+#include "host/tasks/control/trajectory.hpp"
 #include "host/run/plots/plots.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
@@ -31,21 +33,12 @@ nlohmann::json to_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
   return out;
 }
 
-/// Mean and population std of the training rows' joint angles: the same statistics the
-/// robot_log dataset computes, handed to it explicitly so training and the closed loop
-/// normalise identically by construction.
-InputNormaliser training_normaliser(const CollectedLog& log, Eigen::Index joints, double test_fraction) {
-  const Eigen::Index n = log.rows.rows();
-  const Eigen::Index train = n - static_cast<Eigen::Index>(std::floor(test_fraction * static_cast<double>(n)));
-  const auto q = log.rows.topRows(train).middleCols(1, joints);
-  InputNormaliser out;
-  out.mean = q.colwise().mean().transpose();
-  out.std = ((q.rowwise() - out.mean.transpose()).array().square().colwise().sum() / static_cast<double>(train))
-                .sqrt()
-                .transpose();
-  for (Eigen::Index j = 0; j < joints; ++j)
-    if (!(out.std(j) > 1e-12)) out.std(j) = 1.0;
-  return out;
+/// Mean and population std of the training rows' joint angles (colearn/robot_log.hpp),
+/// handed to the robot_log dataset explicitly so training and the closed loop normalise
+/// identically by construction.
+RobotLogNormaliser training_normaliser(const CollectedLog& log, Eigen::Index joints, double test_fraction) {
+  const Eigen::Index train = robot_log::training_rows(log.rows.rows(), test_fraction);
+  return RobotLogNormaliser::from_training_angles(log.rows.topRows(train).middleCols(robot_log::q_column(), joints));
 }
 
 std::vector<double> to_std_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
@@ -91,7 +84,7 @@ void run_control_task(RunContext& ctx) {
   if (info.task_dim != 3)
     throw Error(fmt::format("task: control tracks a 3-d position; plant '{}' has task_dim {}", experiment.plant->plugin,
                             info.task_dim));
-  const ControlConfig cfg = parse_control(experiment.control, r);
+  const ControlConfig cfg = parse_control(experiment.control);
   const double dt = info.sample_period;
   if (!(cfg.measures.cutoff_hz < 0.5 / dt)) {
     const config::Node* at = experiment.control.find_path("measures.cutoff_hz");
@@ -101,37 +94,19 @@ void run_control_task(RunContext& ctx) {
                                            0.5 / dt, dt, cfg.measures.cutoff_hz));
   }
 
-  // C1 and the start pose on it.
-  Circle circle;
-  circle.radius = cfg.trajectory.radius;
-  circle.period = cfg.trajectory.period;
-  circle.plane = cfg.trajectory.plane;
-  if (cfg.trajectory.centre) {
-    circle.centre = *cfg.trajectory.centre;
-  } else {
-    Eigen::VectorXd x(3);
-    Eigen::MatrixXd jacobian(3, r);
-    plant->kinematics(*cfg.trajectory.centre_from_q, x, jacobian);
-    circle.centre = Eigen::Vector3d(x(0), x(1), x(2));
-  }
-  Eigen::Vector3d x_start, v_start;
-  circle.at(0.0, x_start, v_start);
-  const Eigen::VectorXd guess = cfg.trajectory.ik_guess_q ? *cfg.trajectory.ik_guess_q : *cfg.trajectory.centre_from_q;
-  const Eigen::VectorXd q_start = inverse_kinematics(*plant, x_start, guess);
-  ctx.log.info("C1: centre ({:.4f}, {:.4f}, {:.4f}) m, radius {} m, period {} s, plane {}; start q = [{}]",
-               circle.centre(0), circle.centre(1), circle.centre(2), circle.radius, circle.period,
-               to_string(circle.plane), fmt::join(to_std_vector(q_start), ", "));
+  // The reference, the control law and the start pose on x_d(0).
+  ControlPlugins control = build_control_plugins(cfg, *plant, ctx.registry, ctx.host, &ctx.summary);
+  const Eigen::VectorXd& q_start = control.q_start;
+  ctx.log.info("{}; start q = [{}]; {}", control.trajectory->describe(), fmt::join(to_std_vector(q_start), ", "),
+               control.controller->describe());
 
   // (i) Collection.
   auto started = Clock::now();
-  CollectSetup collect;
-  collect.circle = circle;
-  collect.q_start = q_start;
-  collect.config = cfg.collect;
-  collect.feedback_gain = cfg.feedback_gain;
-  collect.damping = cfg.damping;
-  collect.seed = ctx.seed();
-  const CollectedLog log = collect_around_circle(*plant, collect, &ctx.interrupted);
+  CollectSetup collection;
+  collection.q_start = q_start;
+  collection.config = cfg.collect;
+  collection.seed = ctx.seed();
+  const CollectedLog log = collect(*plant, *control.controller, *control.trajectory, collection, &ctx.interrupted);
   ctx.folder.write_file_atomic(cfg.collect.log, to_csv(log.columns, log.rows));
   ctx.summary.phase_timings["collect"] = {std::chrono::duration<double>(Clock::now() - started).count(),
                                           static_cast<std::uint64_t>(log.rows.rows())};
@@ -142,7 +117,7 @@ void run_control_task(RunContext& ctx) {
   }
 
   // (ii) Offline training on the log, through the robot_log dataset.
-  const InputNormaliser normaliser = training_normaliser(log, r, cfg.collect.test_fraction);
+  const RobotLogNormaliser normaliser = training_normaliser(log, r, cfg.collect.test_fraction);
   const PluginRecord& dataset_record = ctx.registry.require(PluginKind::Dataset, "robot_log");
   ctx.summary.plugins_used["dataset"] = &dataset_record;
   const Params dataset_params = make_params(dataset_record.params, {{"file", ctx.folder.file(cfg.collect.log)},
@@ -184,16 +159,14 @@ void run_control_task(RunContext& ctx) {
     const std::string name = to_string(mode);
     if (mode == TrackMode::Online) learner->begin_phase("online");
     TrackingSetup setup;
-    setup.circle = circle;
     setup.q_start = q_start;
     setup.duration = cfg.track.duration;
-    setup.feedback_gain = cfg.feedback_gain;
-    setup.damping = cfg.damping;
     setup.mode = mode;
     setup.learning_signal = cfg.track.learning_signal;
     setup.seed = ctx.seed() + 1;  // a noise stream other than the collection's
     started = Clock::now();
-    const TrackingRecord record = track_circle(*plant, *learner, normaliser, setup, &ctx.interrupted);
+    const TrackingRecord record =
+        track(*plant, *control.controller, *control.trajectory, *learner, normaliser, setup, &ctx.interrupted);
     const std::string csv = fmt::format("tracking_{}.csv", name);
     ctx.folder.write_file_atomic(csv, to_csv(record.columns, record.rows));
     ctx.summary.phase_timings["tracking_" + name] = {std::chrono::duration<double>(Clock::now() - started).count(),
@@ -245,14 +218,9 @@ void run_control_task(RunContext& ctx) {
 
   ctx.summary.extra["control"] = {
       {"plant", {{"joints", info.joint_names}, {"sample_period", dt}}},
-      {"circle",
-       {{"centre", to_json(circle.centre)},
-        {"radius", circle.radius},
-        {"period", circle.period},
-        {"plane", to_string(circle.plane)}}},
+      {"trajectory", {{"plugin", cfg.trajectory.plugin}, {"description", control.trajectory->describe()}}},
+      {"controller", {{"plugin", cfg.controller.plugin}, {"description", control.controller->describe()}}},
       {"q_start", to_json(q_start)},
-      {"feedback_gain", cfg.feedback_gain},
-      {"damping", cfg.damping},
       {"learning_signal", to_string(cfg.track.learning_signal)},
       {"input_mean", to_json(normaliser.mean)},
       {"input_std", to_json(normaliser.std)},

@@ -5,17 +5,9 @@
 #include <fmt/format.h>
 
 #include "colearn/error.hpp"
+#include "colearn/resolved_rate.hpp"
 
 namespace colearn::host::control {
-
-void DampedPseudoInverse::solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
-                                Eigen::Ref<Eigen::VectorXd> q_dot) {
-  gram_.noalias() = jacobian * jacobian.transpose();
-  gram_.diagonal().array() += damping_squared_;
-  factor_.compute(gram_);
-  weights_ = factor_.solve(v);
-  q_dot.noalias() = jacobian.transpose() * weights_;
-}
 
 Eigen::VectorXd inverse_kinematics(const Plant& plant, const Eigen::Vector3d& target, const Eigen::VectorXd& guess) {
   const Eigen::Index r = plant.info().joints;
@@ -35,13 +27,14 @@ Eigen::VectorXd inverse_kinematics(const Plant& plant, const Eigen::Vector3d& ta
     q += step;
   }
   throw Error(fmt::format("inverse kinematics: no joint angles reach ({:.4f}, {:.4f}, {:.4f}) m from the guess "
-                          "(still {:.3g} m away after 200 steps): the circle leaves the workspace, or pick another "
-                          "ik_guess_q / centre_from_q",
+                          "(still {:.3g} m away after 200 steps): the trajectory's start leaves the workspace, or pick "
+                          "another ik_guess_q / centre_from_q",
                           target(0), target(1), target(2), miss));
 }
 
-TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormaliser& normaliser,
-                            const TrackingSetup& setup, const std::atomic<bool>* interrupted) {
+TrackingRecord track(Plant& plant, Controller& controller, const Trajectory& trajectory, Learner& learner,
+                     const RobotLogNormaliser& normaliser, const TrackingSetup& setup,
+                     const std::atomic<bool>* interrupted) {
   const PlantInfo info = plant.info();
   const Eigen::Index r = info.joints;
   const double dt = info.sample_period;
@@ -72,8 +65,8 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
   diagnostics.setConstant(NAN);
   Eigen::VectorXd eps(3);
   Eigen::Vector3d x, x_d, x_dot_d;
-  DampedPseudoInverse inverse(setup.damping);
 
+  controller.reset();
   plant.reset(setup.q_start, setup.seed);
   plant.measure(now);
   for (Eigen::Index k = 0; k < steps; ++k) {
@@ -83,13 +76,14 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
       break;
     }
     const double t = static_cast<double>(k) * dt;
-    setup.circle.at(t, x_d, x_dot_d);
+    trajectory.at(t, x_d, x_dot_d);
     x = now.x;
     normaliser.apply(now.q, input);
     learner.predict(input, outputs);
     const Eigen::Map<const Eigen::MatrixXd> j_hat(outputs.col(static_cast<Eigen::Index>(control)).data(), 3, r);
     const Eigen::Vector3d error = x - x_d;
-    inverse.solve(j_hat, reference_velocity(x, x_d, x_dot_d, setup.feedback_gain), q_dot_cmd);
+    const ControlInput in(t, now.q, x, x_d, x_dot_d, j_hat);
+    controller.command(in, q_dot_cmd);
 
     auto row = record.rows.row(k);
     row(0) = t;
@@ -109,8 +103,8 @@ TrackingRecord track_circle(Plant& plant, Learner& learner, const InputNormalise
     plant.measure(next);
     if (online) {
       // Eq. 47: the feedback error over the period just ended, from x_k and x_d(t_k) at
-      // its start and the velocity measured over it.
-      eps = (next.x_dot - x_dot_d) + setup.feedback_gain * error;
+      // its start and the velocity measured over it, as the control law defines it.
+      controller.feedback_error(in, next.x_dot, eps);
       const Eigen::VectorXd& signal = setup.learning_signal == LearningSignal::Commanded ? q_dot_cmd : next.q_dot;
       const TrainingSample sample(input, next.x_dot, signal, &eps);
       const StepStatus status = learner.step(sample, diagnostics);

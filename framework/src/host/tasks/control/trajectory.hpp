@@ -1,27 +1,34 @@
-// The desired task-space trajectory: the circle C1 of the paper's tracking experiment.
+// The control task's plugins: the reference (a Trajectory plugin, control.trajectory) and
+// the control law (a Controller plugin, control.controller), built from the control
+// section with located parameter errors, set up for the plant, and the starting pose on
+// x_d(0). The same function serves `colearn validate` and the run, so both refuse the
+// same files.
 #pragma once
-
-#include <string>
 
 #include <Eigen/Core>
 
+#include "colearn/controller.hpp"
+#include "colearn/plant.hpp"
+#include "colearn/trajectory.hpp"
+#include "host/plugin/registry.hpp"
+#include "host/run/run_context.hpp"
+#include "host/tasks/control/control_config.hpp"
+
 namespace colearn::host::control {
 
-enum class CirclePlane { XY, YZ, XZ };
-const char* to_string(CirclePlane plane);
-/// "xy" | "yz" | "xz"; false if `text` is none of them.
-bool circle_plane_from_string(const std::string& text, CirclePlane& plane);
-
-/// x_d(t) = centre + radius (cos(w t) u + sin(w t) v), w = 2 pi / period, where (u, v) are
-/// the plane's axes in order (xz: u = x, v = z). Starts at centre + radius u.
-struct Circle {
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // m
-  double radius = 0.1;                               // m
-  double period = 10.0;                              // s
-  CirclePlane plane = CirclePlane::XZ;
-
-  /// x_d(t) (3, m) and x_dot_d(t) (3, m/s), analytic.
-  void at(double t, Eigen::Vector3d& position, Eigen::Vector3d& velocity) const;
+struct ControlPlugins {
+  PluginPtr<Trajectory> trajectory;
+  PluginPtr<Controller> controller;
+  /// Active joint angles (r) whose true forward kinematics is x_d(0): where every
+  /// closed-loop run starts.
+  Eigen::VectorXd q_start;
 };
+
+/// Builds control.trajectory and control.controller (params validated against their
+/// specs: errors at FILE:LINE:COL), sets them up for `plant` (a plugin's ConfigError
+/// located at the parameter) and finds the starting pose by inverse kinematics from the
+/// trajectory's start_guess(). With `summary`, records them in its plugins_used.
+ControlPlugins build_control_plugins(const ControlConfig& config, const Plant& plant, const PluginRegistry& registry,
+                                     const HostContext& context, run::RunSummary* summary);
 
 }  // namespace colearn::host::control
