@@ -18,8 +18,10 @@ namespace colearn {
 class DampedPseudoInverse {
  public:
   explicit DampedPseudoInverse(double damping) : damping_squared_(damping * damping) {}
-  /// jacobian (3 x r), v (3) -> q_dot (r).
-  void solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
+  /// jacobian (3 x r), v (3) -> q_dot (r). Compiled as a function of its own (noipa: never
+  /// inlined or specialised into a caller), so that its floating-point operations, and
+  /// their contraction into FMAs, are the same in every plugin and the host that use it.
+  __attribute__((noipa)) void solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
              Eigen::Ref<Eigen::VectorXd> q_dot) {
     gram_.noalias() = jacobian * jacobian.transpose();
     gram_.diagonal().array() += damping_squared_;
