@@ -1,3 +1,8 @@
+// task: control — (i) data collection along the trajectory plugin's reference with the
+// controller plugin and the true Jacobian, (ii) offline training of the learner on that
+// log (the runner's supervised loop: pretrain, finetune), (iii) closed-loop tracking per
+// mode (frozen, online), (iv) tracking and chattering measures into summary.json,
+// tracking CSVs and plots. docs/robot.md.
 #include "host/tasks/control/control_task.hpp"
 
 #include <chrono>
@@ -12,6 +17,7 @@
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
 #include "host/tasks/control/tracking.hpp"
+#include "host/tasks/control/trajectory.hpp"
 #include "host/run/plots/plots.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
@@ -50,7 +56,7 @@ ControlConfig checked_control(const config::Experiment& experiment, const Plant&
                                fmt::format("task: control tracks a 3-d position; plant '{}' has task_dim {}",
                                            plant_section(experiment).plugin, info.task_dim));
   const config::Node& control = control_section(experiment);
-  const ControlConfig cfg = parse_control(control, info.joints);
+  const ControlConfig cfg = parse_control(control);
   const double dt = info.sample_period;
   if (!(cfg.measures.cutoff_hz < 0.5 / dt)) {
     const config::Node* at = control.find_path("measures.cutoff_hz");
@@ -77,21 +83,12 @@ void check_online_phase(const config::Experiment& experiment, const ControlConfi
                                            experiment.learner.plugin, fmt::join(phases, ", ")));
 }
 
-/// Mean and population std of the training rows' joint angles: the same statistics the
-/// robot_log dataset computes, handed to it explicitly so training and the closed loop
-/// normalise identically by construction.
-InputNormaliser training_normaliser(const CollectedLog& log, Eigen::Index joints, double test_fraction) {
-  const Eigen::Index n = log.rows.rows();
-  const Eigen::Index train = n - static_cast<Eigen::Index>(std::floor(test_fraction * static_cast<double>(n)));
-  const auto q = log.rows.topRows(train).middleCols(1, joints);
-  InputNormaliser out;
-  out.mean = q.colwise().mean().transpose();
-  out.std = ((q.rowwise() - out.mean.transpose()).array().square().colwise().sum() / static_cast<double>(train))
-                .sqrt()
-                .transpose();
-  for (Eigen::Index j = 0; j < joints; ++j)
-    if (!(out.std(j) > 1e-12)) out.std(j) = 1.0;
-  return out;
+/// Mean and population std of the training rows' joint angles (colearn/robot_log.hpp),
+/// handed to the robot_log dataset explicitly so training and the closed loop normalise
+/// identically by construction.
+RobotLogNormaliser training_normaliser(const CollectedLog& log, Eigen::Index joints, double test_fraction) {
+  const Eigen::Index train = robot_log::training_rows(log.rows.rows(), test_fraction);
+  return RobotLogNormaliser::from_training_angles(log.rows.topRows(train).middleCols(robot_log::q_column(), joints));
 }
 
 void plot_tracking(RunContext& ctx, const std::string& mode, const std::string& csv, Eigen::Index joints) {
@@ -120,53 +117,19 @@ void plot_tracking(RunContext& ctx, const std::string& mode, const std::string& 
   }
 }
 
-/// C1 and the start pose on it.
-struct Start {
-  Circle circle;
-  Eigen::VectorXd q_start;
-};
-
-/// Throws colearn::Error when the inverse kinematics of x_d(0) fails (out of reach).
-Start start_on_circle(const Plant& plant, const ControlConfig& cfg) {
-  const Eigen::Index r = plant.info().joints;
-  Start start;
-  Circle& circle = start.circle;
-  circle.radius = cfg.trajectory.radius;
-  circle.period = cfg.trajectory.period;
-  circle.plane = cfg.trajectory.plane;
-  if (cfg.trajectory.centre) {
-    circle.centre = *cfg.trajectory.centre;
-  } else {
-    Eigen::VectorXd x(3);
-    Eigen::MatrixXd jacobian(3, r);
-    plant.kinematics(*cfg.trajectory.centre_from_q, x, jacobian);
-    circle.centre = Eigen::Vector3d(x(0), x(1), x(2));
-  }
-  Eigen::Vector3d x_start, v_start;
-  circle.at(0.0, x_start, v_start);
-  const Eigen::VectorXd guess = cfg.trajectory.ik_guess_q ? *cfg.trajectory.ik_guess_q : *cfg.trajectory.centre_from_q;
-  start.q_start = inverse_kinematics(plant, x_start, guess);
-  return start;
-}
-
-void log_start(RunContext& ctx, const Start& start) {
-  const Circle& circle = start.circle;
-  ctx.log.info("C1: centre ({:.4f}, {:.4f}, {:.4f}) m, radius {} m, period {} s, plane {}; start q = [{}]",
-               circle.centre(0), circle.centre(1), circle.centre(2), circle.radius, circle.period,
-               to_string(circle.plane), fmt::join(to_std_vector(start.q_start), ", "));
+void log_start(RunContext& ctx, const ControlPlugins& control) {
+  ctx.log.info("{}; start q = [{}]; {}", control.trajectory->describe(), fmt::join(to_std_vector(control.q_start), ", "),
+               control.controller->describe());
 }
 
 /// (i) Collection into cfg.collect.log in the run folder.
-CollectedLog collect_data(RunContext& ctx, Plant& plant, const Start& start, const ControlConfig& cfg) {
+CollectedLog collect_data(RunContext& ctx, Plant& plant, const ControlPlugins& control, const ControlConfig& cfg) {
   const auto started = Clock::now();
-  CollectSetup collect;
-  collect.circle = start.circle;
-  collect.q_start = start.q_start;
-  collect.config = cfg.collect;
-  collect.feedback_gain = cfg.feedback_gain;
-  collect.damping = cfg.damping;
-  collect.seed = ctx.seed();
-  CollectedLog log = collect_around_circle(plant, collect, &ctx.interrupted);
+  CollectSetup collection;
+  collection.q_start = control.q_start;
+  collection.config = cfg.collect;
+  collection.seed = ctx.seed();
+  CollectedLog log = collect(plant, *control.controller, *control.trajectory, collection, &ctx.interrupted);
   ctx.folder.write_file_atomic(cfg.collect.log, to_csv(log.columns, log.rows));
   ctx.summary.phase_timings["collect"] = {seconds_since(started), static_cast<std::uint64_t>(log.rows.rows())};
   ctx.log.info("collected {} samples ({} s) into {}", log.rows.rows(), cfg.collect.duration, cfg.collect.log);
@@ -174,7 +137,7 @@ CollectedLog collect_data(RunContext& ctx, Plant& plant, const Start& start, con
 }
 
 /// The collected log as a robot_log dataset, normalised by `normaliser`.
-PluginPtr<Dataset> offline_dataset(RunContext& ctx, const ControlConfig& cfg, const InputNormaliser& normaliser) {
+PluginPtr<Dataset> offline_dataset(RunContext& ctx, const ControlConfig& cfg, const RobotLogNormaliser& normaliser) {
   const PluginRecord& dataset_record = ctx.registry.require(PluginKind::Dataset, "robot_log");
   ctx.summary.plugins_used["dataset"] = &dataset_record;
   const Params dataset_params = make_params(dataset_record.params, {{"file", ctx.folder.file(cfg.collect.log)},
@@ -226,8 +189,8 @@ ModeResult record_measures(RunContext& ctx, const std::string& name, const Track
 struct Tracking {
   Plant& plant;
   Learner& learner;
-  const InputNormaliser& normaliser;
-  const Start& start;
+  const RobotLogNormaliser& normaliser;
+  const ControlPlugins& control;
   const ControlConfig& cfg;
   PlantInfo info;
 };
@@ -239,16 +202,14 @@ bool track_mode(RunContext& ctx, const Tracking& t, TrackMode mode, nlohmann::js
   const std::string name = to_string(mode);
   if (mode == TrackMode::Online) t.learner.begin_phase("online");
   TrackingSetup setup;
-  setup.circle = t.start.circle;
-  setup.q_start = t.start.q_start;
+  setup.q_start = t.control.q_start;
   setup.duration = t.cfg.track.duration;
-  setup.feedback_gain = t.cfg.feedback_gain;
-  setup.damping = t.cfg.damping;
   setup.mode = mode;
   setup.learning_signal = t.cfg.track.learning_signal;
   setup.seed = ctx.seed() + 1;  // a noise stream other than the collection's
   const auto started = Clock::now();
-  const TrackingRecord record = track_circle(t.plant, t.learner, t.normaliser, setup, &ctx.interrupted);
+  const TrackingRecord record = track(t.plant, *t.control.controller, *t.control.trajectory, t.learner, t.normaliser, setup,
+                                      &ctx.interrupted);
   const std::string csv = fmt::format("tracking_{}.csv", name);
   ctx.folder.write_file_atomic(csv, to_csv(record.columns, record.rows));
   ctx.summary.phase_timings["tracking_" + name] = {seconds_since(started),
@@ -262,18 +223,12 @@ bool track_mode(RunContext& ctx, const Tracking& t, TrackMode mode, nlohmann::js
   return !record.interrupted && !record.diverged;
 }
 
-nlohmann::json control_summary(const Tracking& t, const InputNormaliser& normaliser, const CollectedLog& log,
+nlohmann::json control_summary(const Tracking& t, const RobotLogNormaliser& normaliser, const CollectedLog& log,
                                nlohmann::json modes_json) {
-  const Circle& circle = t.start.circle;
   return {{"plant", {{"joints", t.info.joint_names}, {"sample_period", t.info.sample_period}}},
-          {"circle",
-           {{"centre", to_json(circle.centre)},
-            {"radius", circle.radius},
-            {"period", circle.period},
-            {"plane", to_string(circle.plane)}}},
-          {"q_start", to_json(t.start.q_start)},
-          {"feedback_gain", t.cfg.feedback_gain},
-          {"damping", t.cfg.damping},
+          {"trajectory", {{"plugin", t.cfg.trajectory.plugin}, {"description", t.control.trajectory->describe()}}},
+          {"controller", {{"plugin", t.cfg.controller.plugin}, {"description", t.control.controller->describe()}}},
+          {"q_start", to_json(t.control.q_start)},
           {"learning_signal", to_string(t.cfg.track.learning_signal)},
           {"input_mean", to_json(normaliser.mean)},
           {"input_std", to_json(normaliser.std)},
@@ -304,9 +259,10 @@ void run_control(RunContext& ctx) {
   const config::Experiment& experiment = ctx.experiment;
   PluginPtr<Plant> plant = run::build_plugin<Plant>(plant_section(experiment), ctx.registry, ctx.host, ctx.summary);
   const ControlConfig cfg = checked_control(experiment, *plant);
-  const Start start = start_on_circle(*plant, cfg);
-  log_start(ctx, start);
-  const CollectedLog log = collect_data(ctx, *plant, start, cfg);
+  // The reference, the control law and the start pose on x_d(0).
+  const ControlPlugins control = build_control_plugins(cfg, *plant, ctx.registry, ctx.host, &ctx.summary);
+  log_start(ctx, control);
+  const CollectedLog log = collect_data(ctx, *plant, control, cfg);
   if (log.interrupted) {
     ctx.summary.stop(RunStatus::Interrupted, "interrupted during data collection");
     return;
@@ -314,7 +270,7 @@ void run_control(RunContext& ctx) {
 
   // (ii) Offline training on the log, through the robot_log dataset.
   const PlantInfo info = plant->info();
-  const InputNormaliser normaliser = training_normaliser(log, info.joints, cfg.collect.test_fraction);
+  const RobotLogNormaliser normaliser = training_normaliser(log, info.joints, cfg.collect.test_fraction);
   const PluginPtr<Dataset> dataset = offline_dataset(ctx, cfg, normaliser);
   PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
   check_online_phase(experiment, cfg, *learner);
@@ -326,7 +282,7 @@ void run_control(RunContext& ctx) {
   plan.summary_prefix = "offline_";
   const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
   if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
-  track_all(ctx, Tracking{*plant, *learner, normaliser, start, cfg, info}, log);
+  track_all(ctx, Tracking{*plant, *learner, normaliser, control, cfg, info}, log);
 }
 
 class ControlTask final : public tasks::Task {
@@ -354,14 +310,9 @@ void ControlTask::validate(const config::Experiment& experiment, tasks::Validati
   if (!context.first_time(tasks::section_text(plant_choice) + control_text)) return;
   const auto made = run::create_plugin<Plant>(plant, plant_choice, context.registry, context.host);
   const ControlConfig cfg = checked_control(experiment, *made);
-  try {
-    start_on_circle(*made, cfg);
-  } catch (const config::LocatedError&) {
-    throw;
-  } catch (const Error& error) {
-    throw config::LocatedError(control_section(experiment).find("trajectory")->where,
-                               fmt::format("control.trajectory: {}", error.what()));
-  }
+  // The trajectory and controller plugins, their params and setup, and the start pose's
+  // inverse kinematics: what the run builds before its first step.
+  build_control_plugins(cfg, *made, context.registry, context.host, nullptr);
   if (!wants(cfg, TrackMode::Online) || !context.first_time(tasks::section_text(experiment.learner) + "online")) return;
   if (!learner) {  // an earlier point built the same learner for other checks
     const run::ResolvedPlugin resolved =
