@@ -3,6 +3,7 @@
 //
 //     colearn::test::CliRun r = colearn::test::run_colearn({"run", "exp.yaml"}, {tmp.path(), {{"COLEARN_DATA_DIR", d}}});
 //     REQUIRE(r.exit_code == 0);  r.last_line() is the run folder
+//     auto p = colearn::test::start_colearn({...});  ::kill(p.pid, SIGKILL);  finish_colearn(p)
 #pragma once
 
 #include <cstdlib>
@@ -54,14 +55,23 @@ inline std::string slurp(const std::filesystem::path& path) {
   return s.str();
 }
 
-/// Runs colearn with `args` to completion. Output goes through temporary files (no pipe
-/// can fill up); the child's working directory is set with a spawn action.
-inline CliRun run_colearn(const std::vector<std::string>& args, const CliOptions& options = {}) {
+/// A colearn process started by start_colearn(), still running until finish_colearn().
+struct CliProcess {
+  pid_t pid = 0;
+  std::string out_file, err_file;
+};
+
+/// Starts colearn with `args` and returns at once (to signal it: ::kill(p.pid, SIGKILL)).
+/// Output goes through temporary files (no pipe can fill up); the child's working
+/// directory is set with a spawn action.
+inline CliProcess start_colearn(const std::vector<std::string>& args, const CliOptions& options = {}) {
   namespace fs = std::filesystem;
   static int counter = 0;
   const fs::path scratch = fs::temp_directory_path() / ("colearn-cli-" + std::to_string(::getpid()) + "-" +
                                                         std::to_string(++counter));
-  const std::string out_file = scratch.string() + ".out", err_file = scratch.string() + ".err";
+  CliProcess process;
+  process.out_file = scratch.string() + ".out";
+  process.err_file = scratch.string() + ".err";
 
   std::vector<std::string> env_text;
   for (char** e = environ; *e; ++e) {
@@ -84,23 +94,34 @@ inline CliRun run_colearn(const std::vector<std::string>& args, const CliOptions
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, process.out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, process.err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
   if (!options.cwd.empty()) posix_spawn_file_actions_addchdir_np(&actions, options.cwd.c_str());
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, colearn_binary().c_str(), &actions, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&process.pid, colearn_binary().c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw Error("run_colearn: cannot start " + colearn_binary());
+  if (rc != 0) throw Error("start_colearn: cannot start " + colearn_binary());
+  return process;
+}
+
+/// Waits for a process of start_colearn() and collects its exit code and output.
+inline CliRun finish_colearn(const CliProcess& process) {
   int status = 0;
-  if (::waitpid(pid, &status, 0) != pid) throw Error("run_colearn: waitpid failed");
+  if (::waitpid(process.pid, &status, 0) != process.pid) throw Error("finish_colearn: waitpid failed");
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out_file);
-  r.err = slurp(err_file);
+  r.out = slurp(process.out_file);
+  r.err = slurp(process.err_file);
   std::error_code ignored;
-  fs::remove(out_file, ignored);
-  fs::remove(err_file, ignored);
+  std::filesystem::remove(process.out_file, ignored);
+  std::filesystem::remove(process.err_file, ignored);
   return r;
+}
+
+/// Runs colearn with `args` to completion.
+inline CliRun run_colearn(const std::vector<std::string>& args, const CliOptions& options = {}) {
+  return finish_colearn(start_colearn(args, options));
 }
 
 }  // namespace colearn::test

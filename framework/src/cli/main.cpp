@@ -16,6 +16,7 @@
 #include "host/plugin/registry.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/report/report.hpp"
+#include "host/engine/resume.hpp"
 #include "host/engine/runner.hpp"
 #include "host/engine/sweep.hpp"
 
@@ -57,7 +58,10 @@ const Verb kVerbs[] = {
   colearn run --manifest DIR --index I runs point I (0-based) of the sweep folder DIR from its
   config in DIR/manifest.json (what a cluster launcher's array task does).
   exit: 0 completed, 1 failed or diverged, 2 configuration error (nothing was written),
-        130 interrupted (Ctrl-C; twice to quit at once).
+        130 interrupted (Ctrl-C; twice to quit at once), 75 preempted (SIGUSR1).
+  A run keeps a checkpoint (see colearn resume --help); run --manifest DIR --index I on a
+  point whose folder holds the checkpoint of a preempted, interrupted or killed run resumes
+  it there.
 )"},
     {"sweep", "status DIR | resume DIR [-j N] [--quiet]", "Shows or continues a sweep from its folder.",
      R"(  status DIR   every point of the sweep folder DIR (from its manifest.json) with its status:
@@ -68,6 +72,16 @@ const Verb kVerbs[] = {
                sweep.csv and sweep.md. Refused (exit 2) when the experiment file with the
                sweep's overrides no longer composes to the configuration the sweep started
                with (config hash in manifest.json).
+)"},
+    {"resume", "RUN_FOLDER [--quiet]", "Continues a killed, interrupted or preempted run from its checkpoint.",
+     R"(  Continues the run in RUN_FOLDER from its checkpoint.ckpt, in the same folder: the run ends
+  with the metrics.csv and summary.json finals an uninterrupted run would have written, bit
+  for bit (the timing columns aside). A run writes its checkpoint at every epoch end, every
+  output.checkpoint_seconds (default 60) in between, and when it is interrupted (Ctrl-C,
+  SIGTERM) or preempted (SIGUSR1: status preempted, exit code 75). Refused (exit 2) for a
+  run that completed, diverged, is still running, or has no checkpoint.
+  -q, --quiet     no log echo and no progress line on stderr
+  exit: as for run (0 completed, 130 interrupted again, 75 preempted again).
 )"},
     {"validate", "FILE [KEY=VALUE ...] [-m]", "Checks an experiment without running it.",
      R"(  Composes and checks FILE, its overrides (as for run) and its plugins' parameters without
@@ -224,6 +238,19 @@ int command_sweep(const std::vector<std::string>& args) {
   throw UsageError(fmt::format("sweep: unknown action '{}'; expected status or resume", action));
 }
 
+int command_resume(const std::vector<std::string>& args) {
+  std::string folder;
+  run::RunOptions options;
+  for (const std::string& a : args) {
+    if (a == "--quiet" || a == "-q") options.quiet = true;
+    else if (is_flag(a)) throw UsageError(fmt::format("resume: unknown option '{}'", a));
+    else if (folder.empty()) folder = a;
+    else throw UsageError(fmt::format("resume: one run folder, got also '{}'", a));
+  }
+  if (folder.empty()) throw UsageError("resume: expected a RUN_FOLDER");
+  return run::resume_run(folder, options);
+}
+
 int command_plugins(const std::vector<std::string>& args) {
   bool json = false;
   for (const std::string& a : args) {
@@ -293,6 +320,7 @@ int dispatch(const std::vector<std::string>& argv) {
   }
   if (command == "run") return command_run(args);
   if (command == "sweep") return command_sweep(args);
+  if (command == "resume") return command_resume(args);
   if (command == "validate") return command_validate(args);
   if (command == "plugins") return command_plugins(args);
   if (command == "report") return command_report(args);

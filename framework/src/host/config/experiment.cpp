@@ -964,12 +964,19 @@ Experiment parse_experiment(const Node& root, const std::string& file) {
       exp.evaluation.every_epochs = static_cast<int>(read_int(*v, "evaluation.every_epochs", 1));
   }
   {
-    const Section keys(top.get("output"), "output", {"dir", "plots"});
+    const Section keys(top.get("output"), "output", {"dir", "plots", "checkpoint", "checkpoint_seconds"});
     if (const Node* v = keys.get("dir")) {
       exp.output.dir = read_string(*v, "output.dir");
       if (exp.output.dir.empty()) throw LocatedError(v->where, "output.dir: expected a folder name, got ''");
     }
     if (const Node* v = keys.get("plots")) exp.output.plots = read_bool(*v, "output.plots");
+    if (const Node* v = keys.get("checkpoint")) exp.output.checkpoint = read_bool(*v, "output.checkpoint");
+    if (const Node* v = keys.get("checkpoint_seconds")) {
+      exp.output.checkpoint_seconds = at_key("output.checkpoint_seconds", [&] { return v->as_double(); });
+      if (!(exp.output.checkpoint_seconds >= 0.0 && std::isfinite(exp.output.checkpoint_seconds)))
+        throw LocatedError(v->where, fmt::format("output.checkpoint_seconds: expected a number of seconds >= 0 (0: "
+                                                 "only at epoch ends), got {}", exp.output.checkpoint_seconds));
+    }
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
   return exp;

@@ -60,6 +60,10 @@ struct Sweep {
 struct Output {
   std::string dir = "runs";  // run folders go under here (relative to the working directory)
   bool plots = true;
+  /// checkpoint.ckpt in the run folder (colearn resume): written at every epoch end, when
+  /// interrupted, and every checkpoint_seconds in between (0: only then).
+  bool checkpoint = true;
+  double checkpoint_seconds = 60.0;
 };
 
 struct Experiment {

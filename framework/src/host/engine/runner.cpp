@@ -22,6 +22,8 @@
 #include "host/run/files/summary.hpp"
 #include "host/run/training/training_loop.hpp"
 #include "host/engine/sweep.hpp"
+#include "host/engine/sweep_manifest.hpp"
+#include "host/run/state/run_checkpoint.hpp"
 
 namespace colearn::host::run {
 
@@ -134,29 +136,102 @@ int exit_code(const RunResult& result) {
     case RunStatus::Interrupted: return kInterruptedExitCode;
     case RunStatus::Failed: return result.config_error ? 2 : 1;
     case RunStatus::Diverged: return 1;
+    case RunStatus::Preempted: return kPreemptedExitCode;
   }
   return 1;
 }
 
 RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
                   const std::string& stem, bool console, const std::atomic<bool>& interrupted) {
+  return run_in_folder(experiment, registry, create_unique_folder(parent, stem), console, interrupted, nullptr);
+}
+
+namespace {
+
+/// What the runner itself keeps in a checkpoint: how to run the experiment again (its
+/// resolved config with absolute paths, the file it came from), the summary so far, and
+/// how long the run has taken and how often it was resumed.
+struct RunRecords {
+  std::string config, experiment_file, started;
+  double seconds_before = 0.0;  // run time of earlier processes of this run
+  std::int64_t resumes = 0;
+};
+
+RunRecords read_run_records(const CheckpointReader& in) {
+  if (in.kind() != kRunCheckpointKind) in.fail("not a run checkpoint (it holds '" + in.kind() + "')");
+  RunRecords r;
+  r.config = in.get_string("run.config");
+  r.experiment_file = in.get_string("run.experiment_file");
+  r.started = in.get_string("run.started");
+  r.seconds_before = in.get_real("run.seconds");
+  r.resumes = in.get_int("run.resumes");
+  return r;
+}
+
+void drop_repeats(std::vector<std::string>& items) {
+  std::set<std::string> seen;
+  std::vector<std::string> kept;
+  for (std::string& item : items)
+    if (seen.insert(item).second) kept.push_back(std::move(item));
+  items = std::move(kept);
+}
+
+}  // namespace
+
+config::Experiment checkpoint_experiment(const CheckpointReader& checkpoint) {
+  const RunRecords records = read_run_records(checkpoint);
+  const config::Node root = config::load_yaml_string(records.config, checkpoint.source() + " (run.config)");
+  config::Experiment experiment = config::parse_experiment(root, records.experiment_file);
+  experiment.resolved = root;
+  return experiment;
+}
+
+RunResult run_in_folder(const config::Experiment& experiment, const PluginRegistry& registry,
+                        const std::string& folder, bool console, const std::atomic<bool>& interrupted,
+                        const CheckpointReader* resume) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   RunResult result;
-  result.folder = create_unique_folder(parent, stem);
+  result.folder = folder;
   RunContext ctx(experiment, registry, host_context_for(experiment, result.folder), RunFolder(result.folder),
                  interrupted, console);
   RunTimes times;
   times.started = timestamp_iso8601();
+  RunRecords records;
+  if (resume) {
+    records = read_run_records(*resume);
+    times.started = records.started;
+    ++records.resumes;
+    ctx.resume = resume;
+    load_summary_state(*resume, ctx.summary);
+  }
+  if (experiment.output.checkpoint)
+    ctx.checkpoints = RunCheckpoints(ctx.folder.file(kCheckpointFileName), experiment.output.checkpoint_seconds);
+  const auto seconds_so_far = [&] {
+    return records.seconds_before + std::chrono::duration<double>(Clock::now() - start).count();
+  };
   ctx.summary.provenance = build_provenance();
   ctx.summary.provenance["experiment_repository"] = experiment_repository(experiment.file);
   std::optional<Heartbeat> heartbeat;  // summary.json says "running" until the final one replaces it
   try {
     ctx.log.open(ctx.folder.file("run.log"), console);
+    if (resume) ctx.log.info("resuming from {} (resume {})", resume->source(), records.resumes);
     ctx.log.info("colearn {}: experiment '{}' ({}), task {}, seed {}", framework_version(), experiment.name,
                  experiment.file, experiment.task, experiment.seed);
     ctx.log.info("run folder {}", result.folder);
-    ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
+    if (!resume)  // a resumed run's config.yaml is the one it started with
+      ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
+    records.config = manifest_config_text(experiment, registry);
+    records.experiment_file = absolute_folder(experiment.file);
+    const auto run_part = ctx.checkpoints.add([&](CheckpointWriter& out) {
+      out.put_string("run.task", experiment.task);
+      out.put_string("run.config", records.config);
+      out.put_string("run.experiment_file", records.experiment_file);
+      out.put_string("run.started", times.started);
+      out.put_real("run.seconds", seconds_so_far());
+      out.put_int("run.resumes", records.resumes);
+      save_summary_state(out, ctx.summary);
+    });
     heartbeat.emplace(ctx.folder.file("summary.json"), running_summary(ctx, times));
     if (experiment.task == "supervised") {
       run_supervised_task(ctx);
@@ -172,8 +247,16 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
     ctx.summary.stop(RunStatus::Failed, ours ? error.what() : fmt::format("internal error: {}", error.what()));
     ctx.log.warn("run failed: {}", ctx.summary.message);
   }
+  if (ctx.summary.status == RunStatus::Interrupted && preempt_requested()) {
+    ctx.summary.status = RunStatus::Preempted;
+    ctx.summary.message = "preempted (SIGUSR1), checkpoint written: " + ctx.summary.message;
+  }
 
   warn_violated_certificates(ctx);
+  if (resume) {  // what the earlier process recorded and this one did again is said once
+    drop_repeats(ctx.summary.headline);
+    drop_repeats(ctx.summary.warnings);
+  }
   if (experiment.output.plots) {
     try {
       for (const std::string& problem : plot_metrics(ctx.folder)) {
@@ -188,10 +271,16 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
 
   heartbeat.reset();  // stopped before the final summary, so nothing overwrites it
   times.finished = timestamp_iso8601();
-  times.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  times.total_seconds = seconds_so_far();
+  // A finished run needs no resume state (its model, if any, is in model.ckpt).
+  if (ctx.summary.status == RunStatus::Completed || ctx.summary.status == RunStatus::Diverged) {
+    std::error_code ignored;
+    fs::remove(ctx.folder.file(kCheckpointFileName), ignored);
+  }
   try {
     nlohmann::json summary = summary_json(ctx, times);
     summary["process"] = this_process();
+    if (records.resumes > 0) summary["resumes"] = records.resumes;
     ctx.folder.write_file_atomic("summary.json", summary.dump(2) + "\n");
   } catch (const std::exception& error) {
     ctx.summary.stop(RunStatus::Failed, error.what());
@@ -246,7 +335,7 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
   const RunResult result = run_one(experiment, registry, parent, stem, !options.quiet, interrupt_flag());
   if (options.quiet)  // the log's warnings were not echoed
     for (const std::string& warning : result.warnings) fmt::print(stderr, "colearn: warning: {}\n", warning);
-  if (result.status == RunStatus::Interrupted) fmt::print(stderr, "colearn: {}\n", result.message);
+  if (result.status == RunStatus::Interrupted || result.status == RunStatus::Preempted) fmt::print(stderr, "colearn: {}\n", result.message);
   else if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: error: {}\n", result.message);
   if (!options.quiet) fmt::print("{}:{}\n", to_string(result.status), finals_line(result.final_metrics));
   fmt::print("{}\n", result.folder);

@@ -49,8 +49,18 @@ void validate_experiment(const config::Experiment& experiment, const PluginRegis
 RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
                   const std::string& stem, bool console, const std::atomic<bool>& interrupted);
 
-/// The exit code of a finished run: 0 completed, 130 interrupted, 2 configuration error,
-/// 1 otherwise (failed, diverged).
+/// Runs `experiment` in the existing folder `folder` (run_one's work after creating it).
+/// With `resume`, a checkpoint of an earlier process of this run (colearn resume): the run
+/// continues from it, appending to run.log and rewriting the other files.
+RunResult run_in_folder(const config::Experiment& experiment, const PluginRegistry& registry,
+                        const std::string& folder, bool console, const std::atomic<bool>& interrupted,
+                        const CheckpointReader* resume);
+
+/// The experiment a run checkpoint was written for (its resolved config, paths absolute).
+config::Experiment checkpoint_experiment(const CheckpointReader& checkpoint);
+
+/// The exit code of a finished run: 0 completed, 130 interrupted, 75 preempted (EX_TEMPFAIL:
+/// resume it), 2 configuration error, 1 otherwise (failed, diverged).
 int exit_code(const RunResult& result);
 
 /// `colearn run FILE [KEY=VALUE...]`: a single run or, with `sweep:`, a sweep. Prints the

@@ -1,5 +1,6 @@
 // Sweeps: expansion of grid x seeds, a thread pool over points, sweep.csv / sweep.md.
 #include "host/engine/sweep.hpp"
+#include "host/engine/resume.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -172,7 +173,8 @@ MeanStd mean_std(const std::vector<double>& xs) {
   return m;
 }
 
-const RunStatus kStatuses[] = {RunStatus::Completed, RunStatus::Diverged, RunStatus::Failed, RunStatus::Interrupted};
+const RunStatus kStatuses[] = {RunStatus::Completed, RunStatus::Diverged, RunStatus::Failed, RunStatus::Interrupted,
+                               RunStatus::Preempted};
 
 /// sweep.csv holds every metric; sweep.md the headline ones (every metric if no run declared any).
 void write_tables(const RunFolder& folder, const config::Experiment& experiment, const std::vector<CellStats>& cells,
@@ -270,7 +272,10 @@ SweepOutcome sweep_outcome(const std::vector<SweepPoint>& points, const std::vec
     if (counts[s]) count_text.push_back(fmt::format("{} {}", counts[s], to_string(s)));
   outcome.counts = fmt::format("{} point(s): {}", results.size(), fmt::join(count_text, ", "));
   outcome.all_completed = counts[RunStatus::Completed] == results.size();
-  outcome.exit_code = counts[RunStatus::Interrupted] ? 130 : counts[RunStatus::Failed] ? 1 : 0;
+  outcome.exit_code = counts[RunStatus::Interrupted]  ? kInterruptedExitCode
+                      : counts[RunStatus::Preempted] ? kPreemptedExitCode
+                      : counts[RunStatus::Failed]    ? 1
+                                                     : 0;
   return outcome;
 }
 
@@ -381,6 +386,7 @@ RunStatus status_from_text(const std::string& text) {
   if (text == "completed") return RunStatus::Completed;
   if (text == "diverged") return RunStatus::Diverged;
   if (text == "failed") return RunStatus::Failed;
+  if (text == "preempted") return RunStatus::Preempted;
   return RunStatus::Interrupted;  // interrupted, killed, running elsewhere
 }
 
@@ -519,6 +525,13 @@ int run_manifest_point(const std::string& sweep_folder, std::size_t index, const
   }
   if (state.status == "running")
     throw Error(fmt::format("{}: point {} ({}) is running in another process", manifest.folder, index, point.name));
+  if (!state.folder.empty() && resumable(state.folder)) {  // e.g. a preempted array task, requeued
+    install_interrupt_handlers();
+    const RunResult result = resume_in_folder(state.folder, !options.quiet, interrupt_flag());
+    if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: {}: {}\n", to_string(result.status), result.message);
+    fmt::print("{}\n", result.folder);
+    return exit_code(result);
+  }
   set_aside(manifest, state);
   PluginRegistry registry;
   scan_plugins(experiment, registry);

@@ -20,11 +20,14 @@
 #include "host/run/console/progress.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_log.hpp"
+#include "host/run/state/run_checkpoint.hpp"
 
 namespace colearn::host::run {
 
-enum class RunStatus { Completed, Failed, Interrupted, Diverged };
-/// "completed", "failed", "interrupted", "diverged" (summary.json's status).
+/// Preempted: interrupted by SIGUSR1 (a cluster's notice before it takes the node back),
+/// with a checkpoint written, to be resumed (colearn resume, or run --manifest again).
+enum class RunStatus { Completed, Failed, Interrupted, Diverged, Preempted };
+/// "completed", "failed", "interrupted", "diverged", "preempted" (summary.json's status).
 const char* to_string(RunStatus status);
 
 /// Wall time and work of one schedule phase (summed over its epochs).
@@ -94,6 +97,11 @@ struct RunContext {
   const std::atomic<bool>& interrupted;
   Progress progress;
   RunSummary summary;
+  /// The run's checkpoint file (run/state/run_checkpoint.hpp): a task registers what it
+  /// carries, writes at every epoch end, when checkpoints.due(), and when interrupted.
+  RunCheckpoints checkpoints;
+  /// The checkpoint a resumed run continues from (colearn resume); nullptr for a new run.
+  const CheckpointReader* resume = nullptr;
 
   std::uint64_t seed() const { return experiment.seed; }
   bool interrupt_requested() const { return interrupted.load(std::memory_order_relaxed); }

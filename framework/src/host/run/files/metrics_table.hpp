@@ -58,6 +58,13 @@ class DiagnosticFolder {
   /// Folded value of diagnostic i over the steps since reset() (NaN if none).
   double value(std::size_t i) const;
   std::size_t steps() const { return steps_; }
+  /// The running folds (sums for Mean) and their restoration: a checkpoint of a partly
+  /// folded epoch (run/state/training_state.hpp).
+  const Eigen::VectorXd& accumulator() const { return accumulator_; }
+  void restore(const Eigen::VectorXd& accumulator, std::size_t steps) {
+    accumulator_ = accumulator;
+    steps_ = steps;
+  }
 
  private:
   std::vector<Aggregate> aggregates_;

@@ -33,7 +33,7 @@ void fsync_folder(const fs::path& folder) {
 
 }  // namespace
 
-void write_file_atomic(const std::string& path, const std::string& content) {
+void write_file_atomic(const std::string& path, const std::string& content, bool sync) {
   static std::atomic<unsigned> counter{0};
   const fs::path target(path);
   const std::string temp = fmt::format("{}.tmp-{}-{}", path, ::getpid(), counter.fetch_add(1));
@@ -53,7 +53,7 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     data += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync && ::fsync(fd) != 0) || ::close(fd) != 0) {
     const std::string reason = system_reason();
     ::unlink(temp.c_str());
     throw Error(fmt::format("cannot write {}: flushing failed: {}", path, reason));
@@ -63,7 +63,7 @@ void write_file_atomic(const std::string& path, const std::string& content) {
     ::unlink(temp.c_str());
     throw Error(fmt::format("cannot write {}: renaming {} failed: {}", path, temp, reason));
   }
-  fsync_folder(target.parent_path());
+  if (sync) fsync_folder(target.parent_path());
 }
 
 std::string absolute_folder(const std::string& path) {

@@ -9,8 +9,10 @@ namespace colearn::host::run {
 
 /// Writes `content` to `path` atomically: `<path>.tmp-<pid>-<n>` in the same folder, fsync,
 /// rename over `path`, fsync of the folder. Throws colearn::Error naming the file and the
-/// system's reason on any failure (the temp file is removed).
-void write_file_atomic(const std::string& path, const std::string& content);
+/// system's reason on any failure (the temp file is removed). `sync` false: no fsync, the
+/// rename alone (atomic for every other process, a kill included; after a crash of the
+/// machine the file may be the old one, or cut short, which a checksummed file detects).
+void write_file_atomic(const std::string& path, const std::string& content, bool sync = true);
 
 /// `path` made absolute against the working directory and normalised ("runs/../x" ->
 /// "/cwd/x"). Every folder a run writes into goes through this once, when it is created,

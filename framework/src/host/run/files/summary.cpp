@@ -22,6 +22,7 @@ const char* to_string(RunStatus status) {
     case RunStatus::Failed: return "failed";
     case RunStatus::Interrupted: return "interrupted";
     case RunStatus::Diverged: return "diverged";
+    case RunStatus::Preempted: return "preempted";
   }
   return "unknown";
 }

@@ -15,6 +15,7 @@
 #include "host/config/node.hpp"
 #include "host/run/training/evaluation.hpp"
 #include "host/run/plugins/plugin_build.hpp"
+#include "host/run/state/training_state.hpp"
 #include "colearn/random.hpp"
 
 namespace colearn::host::run {
@@ -180,6 +181,17 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
   std::vector<std::size_t> order(n_train);
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::mt19937_64 rng(mix_seed(plan.seed));
+  // Where the loop starts: the beginning, or where a resumed run's checkpoint left it.
+  TrainingPosition at;
+  const TrainingCarry carry{at, rng, order, folded, certificates, outcome.metrics};
+  const bool resuming = ctx.resume && has_training_state(*ctx.resume);
+  if (resuming) {
+    load_training_state(*ctx.resume, carry);
+    outcome.metrics.write(ctx.folder, plan.metrics_file);  // drops a partial row written after the checkpoint
+    ctx.log.info("resuming at run epoch {} ({} of its samples done)", at.epoch + (at.epoch_finished ? 1 : 0),
+                 at.epoch_finished ? 0 : at.steps);
+  }
+  const auto registration = ctx.checkpoints.add([&](CheckpointWriter& out) { save_training_state(out, carry); });
 
   ctx.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
                n_train, dataset.size(Split::Train), n_test, fmt::join(outputs, ", "), diagnostic_specs.size());
@@ -187,32 +199,52 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
   for (const config::Phase& phase : plan.phases) total_steps += n_train * static_cast<std::size_t>(std::max(0, phase.epochs));
   ctx.progress.start("", total_steps, "samples");
   const auto run_start = Clock::now();
-  int epoch = 0;
-  std::uint64_t samples = 0;
-  std::ptrdiff_t last_evaluated_row = -1;
-  for (const config::Phase& phase : plan.phases) {
+  const TrainingPosition resumed_at = at;
+  for (std::size_t p = resumed_at.phase_index; p < plan.phases.size(); ++p) {
+    const config::Phase& phase = plan.phases[p];
     if (outcome.status != RunStatus::Completed) break;
     if (phase.epochs <= 0) continue;  // a phase switched off (e.g. by an override)
-    learner.begin_phase(phase.phase);
+    // A checkpoint inside this phase was written after its begin_phase(); the learner's
+    // state carries the phase, and a second begin_phase() could reset what it started.
+    const bool continuing = p == resumed_at.phase_index && resumed_at.phase_epoch > 0;
+    if (!continuing) learner.begin_phase(phase.phase);
     ctx.log.info("phase {}: {} epoch(s)", phase.phase, phase.epochs);
     PhaseTiming& timing = ctx.summary.phase_timings[plan.summary_prefix + phase.phase];
-    for (int phase_epoch = 1; phase_epoch <= phase.epochs; ++phase_epoch) {
-      ++epoch;
+    at.phase_index = p;
+    const int first = continuing ? resumed_at.phase_epoch + (resumed_at.epoch_finished ? 1 : 0) : 1;
+    for (int phase_epoch = first; phase_epoch <= phase.epochs; ++phase_epoch) {
+      // Mid-epoch resume: the shuffle, the partial folds and the step count are restored.
+      const bool mid_epoch = continuing && phase_epoch == resumed_at.phase_epoch && !resumed_at.epoch_finished;
+      if (!mid_epoch) {
+        ++at.epoch;
+        if (plan.shuffle) shuffle_in_place(order, rng);
+        folded.reset();
+        at.steps = 0;
+        at.epoch_train_seconds = 0.0;
+      }
+      at.phase_epoch = phase_epoch;
+      at.epoch_finished = false;
+      const int epoch = at.epoch;
       const auto epoch_start = Clock::now();
-      if (plan.shuffle) shuffle_in_place(order, rng);
-      folded.reset();
+      const double seconds_before = at.epoch_train_seconds;
       if (ctx.progress.active())
         ctx.progress.set_label(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs));
-      const std::uint64_t samples_before = samples;
+      const std::uint64_t samples_before = at.samples;
       RunStatus stop = RunStatus::Completed;
       std::string why;
-      std::size_t steps = 0;
+      std::size_t& steps = at.steps;
       while (steps < n_train) {
         if (ctx.interrupt_requested()) {
           stop = RunStatus::Interrupted;
           why = fmt::format("interrupted in phase '{}', epoch {} (run epoch {}), after {} of {} samples", phase.phase,
                             phase_epoch, epoch, steps, n_train);
+          at.epoch_train_seconds = seconds_before + seconds_since(epoch_start);
+          ctx.checkpoints.write();  // exactly here: resume continues with the next sample
           break;
+        }
+        if ((steps & 63) == 0 && ctx.checkpoints.due()) {
+          at.epoch_train_seconds = seconds_before + seconds_since(epoch_start);
+          ctx.checkpoints.write();
         }
         const std::size_t index = order[steps];
         dataset.input(Split::Train, index, input);
@@ -232,16 +264,16 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
         }
         ctx.progress.update(samples_before + steps);
       }
-      const double train_seconds = seconds_since(epoch_start);
-      samples += steps;
+      const double train_seconds = seconds_before + seconds_since(epoch_start);
+      at.samples += steps;
       timing.samples += steps;
-      outcome.steps += steps;
+      outcome.steps = at.samples;
 
       std::vector<MetricsTable::Cell> row(layout.columns.size(), std::numeric_limits<double>::quiet_NaN());
       row[0] = phase.phase;
       row[1] = static_cast<double>(epoch);
       row[2] = static_cast<double>(phase_epoch);
-      row[3] = static_cast<double>(samples);
+      row[3] = static_cast<double>(at.samples);
       bool evaluated = false;
       if (stop == RunStatus::Completed) {
         learner.end_epoch();
@@ -267,14 +299,15 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
         }
       }
       for (std::size_t i = 0; i < diagnostic_specs.size(); ++i) row[layout.diagnostics + i] = folded.value(i);
-      const double epoch_seconds = seconds_since(epoch_start);
+      const double epoch_seconds = seconds_before + seconds_since(epoch_start);
       const double rate = train_seconds > 0 ? static_cast<double>(steps) / train_seconds : 0.0;
       row[layout.timing] = epoch_seconds;
       row[layout.timing + 1] = rate;
       timing.seconds += epoch_seconds;
       outcome.metrics.append(std::move(row));
       outcome.metrics.write(ctx.folder, plan.metrics_file);
-      if (evaluated && stop == RunStatus::Completed) last_evaluated_row = static_cast<std::ptrdiff_t>(outcome.metrics.size()) - 1;
+      if (evaluated && stop == RunStatus::Completed)
+        at.last_evaluated_row = static_cast<std::int64_t>(outcome.metrics.size()) - 1;
       ctx.log.info(epoch_line(phase, phase_epoch, epoch, outcome.metrics, layout, epoch_seconds, rate));
 
       if (stop != RunStatus::Completed) {
@@ -284,12 +317,16 @@ TrainingOutcome train_supervised(RunContext& ctx, Learner& learner, const Datase
         ctx.summary.stop(stop, why);
         break;
       }
-      ++outcome.epochs_done;
+      ++at.epochs_done;
+      at.epoch_finished = true;
+      ctx.checkpoints.epoch_end();
     }
   }
+  outcome.epochs_done = at.epochs_done;
   ctx.progress.finish();
   outcome.seconds = seconds_since(run_start);
-  record_results(outcome.metrics, layout, last_evaluated_row, plan.summary_prefix, ctx.summary);
+  record_results(outcome.metrics, layout, static_cast<std::ptrdiff_t>(at.last_evaluated_row), plan.summary_prefix,
+                 ctx.summary);
   ctx.summary.final_metrics[plan.summary_prefix + "epochs_completed"] = outcome.epochs_done;
   merge_certificates(certificates, ctx.summary);
   return outcome;
@@ -306,6 +343,7 @@ void run_supervised_task(RunContext& ctx) {
   ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
                experiment.seed);
+  const auto learner_state = checkpoint_learner(ctx, *learner, experiment.learner.plugin);
 
   // Headline: how well each output does on held-out data (train data if there is no test split).
   const char* split = dataset->size(Split::Test) > 0 ? "test_" : "train_";

@@ -156,6 +156,7 @@ void run_control_task(RunContext& ctx) {
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
   learner->setup(shape, ctx.seed());
+  const auto learner_state = run::checkpoint_learner(ctx, *learner, experiment.learner.plugin);
   bool wants_online = false;
   for (TrackMode m : cfg.track.modes) wants_online = wants_online || m == TrackMode::Online;
   if (wants_online) {

@@ -1,0 +1,240 @@
+// Kill, then resume (issue 9 item 2): the real colearn binary is stopped mid-run (SIGKILL,
+// SIGINT, SIGUSR1) and `colearn resume RUN_FOLDER` continues it from its checkpoint; the
+// final metrics.csv (timing columns aside) and the summary's finals and bests equal those
+// of an uninterrupted run bit for bit (shortest round-trip text: equal text = equal doubles).
+#include <chrono>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+
+#include "cli_process.hpp"
+#include "colearn/checkpoint.hpp"
+#include "synthetic_idx.hpp"
+#include "test_plugins.hpp"
+
+namespace fs = std::filesystem;
+using colearn::test::CliRun;
+using colearn::test::finish_colearn;
+using colearn::test::run_colearn;
+using colearn::test::slurp;
+using colearn::test::start_colearn;
+
+namespace {
+
+template <class F>
+bool wait_until(F ready, int milliseconds = 120000) {
+  for (int waited = 0; waited < milliseconds; waited += 10) {
+    if (ready()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+std::size_t lines_in(const fs::path& file) {
+  const std::string text = slurp(file);
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+nlohmann::json summary_of(const fs::path& folder) { return nlohmann::json::parse(slurp(folder / "summary.json")); }
+
+/// A CSV without its timing columns (epoch_seconds, samples_per_s: wall time, never equal).
+std::string without_timing(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line, out;
+  while (std::getline(lines, line)) {
+    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+/// Where the run's checkpoint stands: {phase index, phase epoch, epoch finished, steps}.
+std::vector<std::int64_t> checkpoint_position(const fs::path& folder) {
+  const auto checkpoint = colearn::CheckpointReader::from_file((folder / "checkpoint.ckpt").string());
+  return checkpoint.get_ints("training.position");
+}
+
+/// A supervised experiment on a synthetic 8x8, 10-class IDX set: long enough (a few tens
+/// of ms per epoch) to be killed inside an epoch, checkpoints every 4 ms.
+struct Supervised {
+  colearn::test::TempDir tmp;
+  std::string experiment;
+
+  explicit Supervised(const std::string& learner) {
+    colearn::test::write_synthetic_split(tmp.path() / "train-images", tmp.path() / "train-labels", 6000, 8, 0);
+    colearn::test::write_synthetic_split(tmp.path() / "test-images", tmp.path() / "test-labels", 500, 8, 1);
+    experiment = tmp.write("exp.yaml", R"(name: resumable
+seed: 5
+dataset:
+  plugin: idx
+  params:
+    preset: custom
+    dir: .
+    train_images: train-images
+    train_labels: train-labels
+    test_images: test-images
+    test_labels: test-labels
+    num_classes: 10
+)" + learner + R"(evaluation: {train_metrics: false}
+output: {plots: false, checkpoint_seconds: 0.004}
+)");
+  }
+
+  CliRun run(const std::string& out) const {
+    return run_colearn({"run", experiment, "--out", tmp.file(out), "--quiet"}, {tmp.path(), {}});
+  }
+};
+
+const char* kSgd = R"(learner:
+  plugin: sgd
+  params: {hidden: [32], learning_rate: 0.2, batch_size: 7, momentum: 0.5}
+schedule:
+  phases:
+    - {phase: train, epochs: 12}
+)";
+
+const char* kCollaborative = R"(learner:
+  plugin: collaborative
+  params: {hidden: [24, 24, 24], pretrain: {l0: 0.05}, finetune: {l0: 0.05}}
+schedule:
+  phases:
+    - {phase: pretrain, epochs: 4}
+    - {phase: finetune, epochs: 4}
+)";
+
+fs::path only_run_folder(const fs::path& parent) {
+  fs::path found;
+  std::error_code ec;
+  if (!fs::exists(parent, ec)) return found;
+  for (const auto& e : fs::directory_iterator(parent))
+    if (e.is_directory()) found = e.path();
+  return found;
+}
+
+void require_same_results(const fs::path& resumed, const fs::path& whole) {
+  CHECK(without_timing(slurp(resumed / "metrics.csv")) == without_timing(slurp(whole / "metrics.csv")));
+  const nlohmann::json a = summary_of(resumed), b = summary_of(whole);
+  CHECK(a["status"] == "completed");
+  CHECK(a["final"].dump() == b["final"].dump());
+  CHECK(a["best"].dump() == b["best"].dump());
+  CHECK(a["convergence"].dump() == b["convergence"].dump());
+  CHECK(slurp(resumed / "weights.txt") == slurp(whole / "weights.txt"));
+  CHECK(a["resumes"].get<int>() >= 1);
+  CHECK_FALSE(fs::exists(resumed / "checkpoint.ckpt"));  // a completed run keeps no resume state
+}
+
+}  // namespace
+
+TEST_CASE("a supervised run killed mid-epoch resumes to the numbers of an uninterrupted run", "[resume][supervised]") {
+  const std::string learner = GENERATE(std::string(kSgd), std::string(kCollaborative));
+  Supervised s(learner);
+  const CliRun whole = s.run("whole");
+  INFO(whole.err);
+  REQUIRE(whole.exit_code == 0);
+
+  // Kill it once its checkpoint is one from inside an epoch (periodic writes, every 4 ms);
+  // if the kill lands after the next epoch end's checkpoint, resume and kill again.
+  const fs::path runs = s.tmp.path() / "runs";
+  auto process = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
+  fs::path folder;
+  REQUIRE(wait_until([&] {
+    folder = only_run_folder(runs);
+    return !folder.empty() && lines_in(folder / "metrics.csv") >= 3;  // header + 2 epochs
+  }));
+  const auto inside_epoch = [&] {
+    try {
+      const auto at = checkpoint_position(folder);
+      return at[1] >= 3 && at[2] == 0;  // [1] phase epoch, [2] epoch finished
+    } catch (const std::exception&) {
+      return false;  // none yet
+    }
+  };
+  for (int kills = 1;; ++kills) {
+    REQUIRE(wait_until(inside_epoch));
+    ::kill(process.pid, SIGKILL);
+    CHECK(finish_colearn(process).exit_code == 128 + SIGKILL);
+    if (inside_epoch() || kills == 5) break;
+    process = start_colearn({"resume", folder.string(), "--quiet"}, {s.tmp.path(), {}});
+  }
+  CHECK(checkpoint_position(folder)[2] == 0);  // resumed from inside an epoch at least once
+  // What report shows for it meanwhile: killed, not missing.
+  const CliRun report = run_colearn({"report", folder.string(), "--format", "csv"});
+  CHECK_THAT(report.out, Catch::Contains(",killed"));
+
+  const CliRun resumed = run_colearn({"resume", folder.string(), "--quiet"});
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  CHECK(resumed.last_line() == fs::absolute(folder).lexically_normal().string());
+  require_same_results(folder, whole.last_line());
+}
+
+TEST_CASE("an interrupted run (SIGINT) checkpoints at the sample it stopped and resumes exactly",
+          "[resume][supervised]") {
+  Supervised s(kSgd);
+  const CliRun whole = s.run("whole");
+  REQUIRE(whole.exit_code == 0);
+  const fs::path runs = s.tmp.path() / "runs";
+  const auto process = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
+  fs::path folder;
+  REQUIRE(wait_until([&] {
+    folder = only_run_folder(runs);
+    return !folder.empty() && lines_in(folder / "metrics.csv") >= 2;
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ::kill(process.pid, SIGINT);
+  const CliRun stopped = finish_colearn(process);
+  CHECK(stopped.exit_code == 130);
+  CHECK(summary_of(folder)["status"] == "interrupted");
+  const auto at = checkpoint_position(folder);
+  INFO("checkpoint at phase epoch " << at[1] << ", finished " << at[2] << ", step " << at[3]);
+  const CliRun resumed = run_colearn({"resume", folder.string(), "--quiet"});
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  require_same_results(folder, whole.last_line());
+  // A second resume of a completed run is refused and changes nothing.
+  const CliRun again = run_colearn({"resume", folder.string()});
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.err, Catch::Contains("completed, there is nothing to resume"));
+}
+
+TEST_CASE("SIGUSR1 preempts: checkpoint, status preempted, exit 75; run --manifest resumes the point",
+          "[resume][preempt][sweep]") {
+  Supervised s(std::string(kSgd) + "sweep:\n  grid:\n    learner.params.learning_rate: [0.2]\n");
+  const fs::path whole_parent = s.tmp.path() / "whole";
+  const CliRun whole = run_colearn({"run", s.experiment, "--out", whole_parent.string(), "--quiet"}, {s.tmp.path(), {}});
+  REQUIRE(whole.exit_code == 0);
+  const fs::path whole_point = fs::path(whole.last_line()) / "001-learner.params.learning_rate=0.2";
+
+  // The sweep folder with its manifest, then point 0 as a cluster's array task runs it.
+  const fs::path runs = s.tmp.path() / "runs";
+  const auto launcher = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
+  fs::path sweep;
+  REQUIRE(wait_until([&] {
+    sweep = only_run_folder(runs);
+    return !sweep.empty() && fs::exists(sweep / "manifest.json");
+  }));
+  ::kill(launcher.pid, SIGKILL);  // the sweep's own process is gone; the point is run by index below
+  finish_colearn(launcher);
+  const fs::path point = sweep / "001-learner.params.learning_rate=0.2";
+  std::error_code ignored;
+  fs::remove_all(point, ignored);  // as if the launcher had only written the manifest
+  const auto task = start_colearn({"run", "--manifest", sweep.string(), "--index", "0", "--quiet"});
+  REQUIRE(wait_until([&] { return fs::exists(point / "metrics.csv") && lines_in(point / "metrics.csv") >= 3; }));
+  ::kill(task.pid, SIGUSR1);
+  const CliRun preempted = finish_colearn(task);
+  CHECK(preempted.exit_code == 75);
+  CHECK(summary_of(point)["status"] == "preempted");
+  REQUIRE(fs::exists(point / "checkpoint.ckpt"));
+
+  // The requeued task: the same command resumes the point in its folder.
+  const CliRun requeued = run_colearn({"run", "--manifest", sweep.string(), "--index", "0", "--quiet"});
+  INFO(requeued.err);
+  REQUIRE(requeued.exit_code == 0);
+  CHECK(requeued.last_line() == point.string());
+  require_same_results(point, whole_point);
+}
