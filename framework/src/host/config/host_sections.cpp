@@ -55,7 +55,13 @@ const HostSection& output_schema() {
       "output",
       "where run folders go",
       {ParamSpec::string("dir", "runs", "parent of the run folders (relative: to the working directory)"),
-       ParamSpec::boolean("plots", true, "gnuplot plots of the metrics tables")},
+       ParamSpec::boolean("plots", true, "gnuplot plots of the metrics tables"),
+       ParamSpec::boolean("checkpoint", true,
+                          "checkpoint.ckpt in the run folder, for colearn resume (false: none; a learner without "
+                          "state has none either)"),
+       ParamSpec::real("checkpoint_seconds", 60.0,
+                       "seconds between checkpoints inside an epoch (0: only at epoch ends and when interrupted)")
+           .min(0.0)},
       {}};
   return section;
 }

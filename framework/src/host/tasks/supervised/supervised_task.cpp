@@ -6,6 +6,7 @@
 
 #include "host/config/node.hpp"
 #include "host/run/plugins/plugin_build.hpp"
+#include "host/run/state/run_checkpoint.hpp"
 #include "host/run/training/training_loop.hpp"
 
 namespace colearn::host::tasks {
@@ -53,6 +54,7 @@ void SupervisedTask::run(run::RunContext& ctx) const {
   ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
                experiment.seed);
+  const auto learner_state = run::checkpoint_learner(ctx, *learner, experiment.learner.plugin);
 
   // Headline: how well each output does on held-out data (train data if there is no test split).
   const char* split = dataset->size(Split::Test) > 0 ? "test_" : "train_";
