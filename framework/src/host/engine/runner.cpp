@@ -136,7 +136,7 @@ void drop_repeats(std::vector<std::string>& items) {
 config::Experiment checkpoint_experiment(const CheckpointReader& checkpoint) {
   const RunRecords records = read_run_records(checkpoint);
   const config::Node root = config::load_yaml_string(records.config, checkpoint.source() + " (run.config)");
-  config::Experiment experiment = config::parse_experiment(root, records.experiment_file);
+  config::Experiment experiment = tasks::parse_experiment(root, records.experiment_file);
   experiment.resolved = root;
   return experiment;
 }
