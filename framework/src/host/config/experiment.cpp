@@ -1011,6 +1011,8 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
     const Section output(top.get("output"), output_schema(), "output");
     exp.output.dir = output.non_empty("dir", "a folder name");
     exp.output.plots = output.params().get_bool("plots");
+    exp.output.checkpoint = output.params().get_bool("checkpoint");
+    exp.output.checkpoint_seconds = output.params().get_real("checkpoint_seconds");
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
   return exp;

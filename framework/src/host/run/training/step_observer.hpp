@@ -53,6 +53,8 @@ class StepObserver {
   }
 
   const std::vector<CertificateRecord>& certificates() const { return certificates_; }
+  /// The records themselves, for a run checkpoint to save and restore.
+  std::vector<CertificateRecord>& records() { return certificates_; }
 
   void merge_into(RunSummary& summary, const std::string& prefix = "") const {
     merge_certificates(certificates_, summary, prefix);

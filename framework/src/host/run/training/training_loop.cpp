@@ -15,6 +15,7 @@
 #include "host/run/training/evaluation.hpp"
 #include "host/run/training/step_observer.hpp"
 #include "host/run/plugins/plugin_build.hpp"
+#include "host/run/state/training_state.hpp"
 #include "colearn/random.hpp"
 
 namespace colearn::host::run {
@@ -175,7 +176,8 @@ class SupervisedTraining {
         observer_(specs_, &ctx.interrupted),
         evaluator_(shape_, outputs_.size()),
         order_(n_train_),
-        rng_(mix_seed(plan.seed)) {
+        rng_(mix_seed(plan.seed)),
+        carry_{at_, rng_, order_, folded_, observer_.records(), outcome_.metrics} {
     if (n_train_ == 0) throw Error("the dataset has no training samples (or schedule.limit_train selects none)");
     std::iota(order_.begin(), order_.end(), std::size_t{0});
   }
@@ -183,14 +185,25 @@ class SupervisedTraining {
   TrainingOutcome run();
 
  private:
-  void run_phase(const config::Phase& phase);
+  /// Continues where a resumed run's checkpoint left off (ctx.resume), if it has a position.
+  void resume_if_asked();
+  /// Phase plan_.phases[p]; `resumed_at`: where the loop started (a resumed run may start
+  /// inside this phase, even inside one of its epochs).
+  void run_phase(std::size_t p, const TrainingPosition& resumed_at);
   /// One epoch: the per-sample loop, evaluation, one metrics row. Returns how it stopped.
-  EpochStop run_epoch(const config::Phase& phase, int phase_epoch);
-  std::size_t train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop);
+  /// `mid_epoch`: continue the epoch a checkpoint was written in (its shuffle, partial
+  /// folds and step count restored) instead of beginning one.
+  EpochStop run_epoch(const config::Phase& phase, int phase_epoch, bool mid_epoch);
+  void train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop);
+  /// Writes the checkpoint now, with the current epoch's training time so far.
+  void write_checkpoint() {
+    at_.epoch_train_seconds = seconds_before_ + seconds_since(epoch_start_);
+    ctx_.checkpoints.write();
+  }
   void evaluate(Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first, std::size_t mse_first,
                 const config::Phase& phase, int phase_epoch, std::vector<MetricsTable::Cell>& row, EpochStop& stop);
   std::string where(const config::Phase& phase, int phase_epoch) const {
-    return fmt::format("phase '{}', epoch {} (run epoch {})", phase.phase, phase_epoch, epoch_);
+    return fmt::format("phase '{}', epoch {} (run epoch {})", phase.phase, phase_epoch, at_.epoch);
   }
 
   RunContext& ctx_;
@@ -210,14 +223,25 @@ class SupervisedTraining {
   std::vector<std::size_t> order_;
   std::mt19937_64 rng_;
   TrainingOutcome outcome_;
-  int epoch_ = 0;
-  std::uint64_t samples_ = 0;
-  std::ptrdiff_t last_evaluated_row_ = -1;
+  TrainingPosition at_;  // where the loop is: saved in and restored from the run checkpoint
+  const TrainingCarry carry_;
+  Clock::time_point epoch_start_;
+  double seconds_before_ = 0.0;  // the current epoch's training time before a resume
 };
+
+void SupervisedTraining::resume_if_asked() {
+  if (!ctx_.resume || !has_training_state(*ctx_.resume)) return;
+  load_training_state(*ctx_.resume, carry_);
+  outcome_.metrics.write(ctx_.folder, plan_.metrics_file);  // drops a partial row written after the checkpoint
+  ctx_.log.info("resuming at run epoch {} ({} of its samples done)", at_.epoch + (at_.epoch_finished ? 1 : 0),
+                at_.epoch_finished ? 0 : at_.steps);
+}
 
 TrainingOutcome SupervisedTraining::run() {
   outcome_.metrics = MetricsTable(layout_.columns);
   outcome_.metrics.write(ctx_.folder, plan_.metrics_file);  // the header, even if epoch 1 fails
+  resume_if_asked();
+  const auto registration = ctx_.checkpoints.add([this](CheckpointWriter& out) { save_training_state(out, carry_); });
   ctx_.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
                 n_train_, dataset_.size(Split::Train), n_test_, fmt::join(outputs_, ", "), specs_.size());
   std::size_t total_steps = 0;
@@ -225,24 +249,34 @@ TrainingOutcome SupervisedTraining::run() {
     total_steps += n_train_ * static_cast<std::size_t>(std::max(0, phase.epochs));
   ctx_.progress.start("", total_steps, "samples");
   const auto run_start = Clock::now();
-  for (const config::Phase& phase : plan_.phases) {
+  const TrainingPosition resumed_at = at_;
+  for (std::size_t p = resumed_at.phase_index; p < plan_.phases.size(); ++p) {
     if (outcome_.status != RunStatus::Completed) break;
-    if (phase.epochs <= 0) continue;  // a phase switched off (e.g. by an override)
-    run_phase(phase);
+    if (plan_.phases[p].epochs <= 0) continue;  // a phase switched off (e.g. by an override)
+    run_phase(p, resumed_at);
   }
+  outcome_.epochs_done = at_.epochs_done;
   ctx_.progress.finish();
   outcome_.seconds = seconds_since(run_start);
-  record_results(outcome_.metrics, layout_, last_evaluated_row_, plan_.summary_prefix, ctx_.summary);
+  record_results(outcome_.metrics, layout_, static_cast<std::ptrdiff_t>(at_.last_evaluated_row), plan_.summary_prefix,
+                 ctx_.summary);
   ctx_.summary.final_metrics[plan_.summary_prefix + "epochs_completed"] = outcome_.epochs_done;
   observer_.merge_into(ctx_.summary);
   return std::move(outcome_);
 }
 
-void SupervisedTraining::run_phase(const config::Phase& phase) {
-  learner_.begin_phase(phase.phase);
+void SupervisedTraining::run_phase(std::size_t p, const TrainingPosition& resumed_at) {
+  const config::Phase& phase = plan_.phases[p];
+  // A checkpoint inside this phase was written after its begin_phase(); the learner's
+  // state carries the phase, and a second begin_phase() could reset what it started.
+  const bool continuing = p == resumed_at.phase_index && resumed_at.phase_epoch > 0;
+  if (!continuing) learner_.begin_phase(phase.phase);
   ctx_.log.info("phase {}: {} epoch(s)", phase.phase, phase.epochs);
-  for (int phase_epoch = 1; phase_epoch <= phase.epochs; ++phase_epoch) {
-    const EpochStop stop = run_epoch(phase, phase_epoch);
+  at_.phase_index = p;
+  const int first = continuing ? resumed_at.phase_epoch + (resumed_at.epoch_finished ? 1 : 0) : 1;
+  for (int phase_epoch = first; phase_epoch <= phase.epochs; ++phase_epoch) {
+    const bool mid_epoch = continuing && phase_epoch == resumed_at.phase_epoch && !resumed_at.epoch_finished;
+    const EpochStop stop = run_epoch(phase, phase_epoch, mid_epoch);
     if (stop.status != RunStatus::Completed) {
       outcome_.status = stop.status;
       outcome_.message = stop.why;
@@ -250,18 +284,22 @@ void SupervisedTraining::run_phase(const config::Phase& phase) {
       ctx_.summary.stop(stop.status, stop.why);
       return;
     }
-    ++outcome_.epochs_done;
+    ++at_.epochs_done;
+    at_.epoch_finished = true;
+    ctx_.checkpoints.epoch_end();
   }
 }
 
-std::size_t SupervisedTraining::train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop) {
-  std::size_t steps = 0;
+void SupervisedTraining::train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop) {
+  std::size_t& steps = at_.steps;  // of this epoch: a resumed epoch starts past zero
   while (steps < n_train_) {
     if (observer_.interrupt_requested()) {
       stop.set(RunStatus::Interrupted, fmt::format("interrupted in {}, after {} of {} samples",
                                                    where(phase, phase_epoch), steps, n_train_));
+      write_checkpoint();  // exactly here: resume continues with the next sample
       break;
     }
+    if ((steps & 63) == 0 && ctx_.checkpoints.due()) write_checkpoint();
     const std::size_t index = order_[steps];
     dataset_.input(Split::Train, index, input_);
     dataset_.target(Split::Train, index, target_);
@@ -275,9 +313,8 @@ std::size_t SupervisedTraining::train_epoch(const config::Phase& phase, int phas
                                                 where(phase, phase_epoch), steps - 1, index));
       break;
     }
-    ctx_.progress.update(samples_ + steps);
+    ctx_.progress.update(at_.samples + steps);
   }
-  return steps;
 }
 
 void SupervisedTraining::evaluate(Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first,
@@ -295,30 +332,38 @@ void SupervisedTraining::evaluate(Split split, std::size_t count, bool accuracy_
                                               to_string(split), where(phase, phase_epoch), bad));
 }
 
-EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_epoch) {
-  ++epoch_;
-  const auto epoch_start = Clock::now();
-  if (plan_.shuffle) shuffle_in_place(order_, rng_);
-  folded_.reset();
+EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_epoch, bool mid_epoch) {
+  if (!mid_epoch) {
+    ++at_.epoch;
+    if (plan_.shuffle) shuffle_in_place(order_, rng_);
+    folded_.reset();
+    at_.steps = 0;
+    at_.epoch_train_seconds = 0.0;
+  }
+  at_.phase_epoch = phase_epoch;
+  at_.epoch_finished = false;
+  epoch_start_ = Clock::now();
+  seconds_before_ = at_.epoch_train_seconds;
   if (ctx_.progress.active())
     ctx_.progress.set_label(fmt::format("{} epoch {}/{}", phase.phase, phase_epoch, phase.epochs));
   EpochStop stop;
-  const std::size_t steps = train_epoch(phase, phase_epoch, stop);
-  const double train_seconds = seconds_since(epoch_start);
-  samples_ += steps;
+  train_epoch(phase, phase_epoch, stop);
+  const std::size_t steps = at_.steps;
+  const double train_seconds = seconds_before_ + seconds_since(epoch_start_);
+  at_.samples += steps;
   PhaseTiming& timing = ctx_.summary.phase_timings[plan_.summary_prefix + phase.phase];
   timing.samples += steps;
-  outcome_.steps += steps;
+  outcome_.steps = at_.samples;
 
   std::vector<MetricsTable::Cell> row(layout_.columns.size(), std::numeric_limits<double>::quiet_NaN());
   row[0] = phase.phase;
-  row[1] = static_cast<double>(epoch_);
+  row[1] = static_cast<double>(at_.epoch);
   row[2] = static_cast<double>(phase_epoch);
-  row[3] = static_cast<double>(samples_);
+  row[3] = static_cast<double>(at_.samples);
   bool evaluated = false;
   if (stop.status == RunStatus::Completed) {
     learner_.end_epoch();
-    if (epoch_ % plan_.evaluate_every == 0 || phase_epoch == phase.epochs) {
+    if (at_.epoch % plan_.evaluate_every == 0 || phase_epoch == phase.epochs) {
       evaluated = true;
       if (layout_.has_train)
         evaluate(Split::Train, n_train_, layout_.has_accuracy, layout_.train_acc, layout_.train_mse, phase,
@@ -329,7 +374,7 @@ EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_ep
     }
   }
   for (std::size_t i = 0; i < specs_.size(); ++i) row[layout_.diagnostics + i] = folded_.value(i);
-  const double epoch_seconds = seconds_since(epoch_start);
+  const double epoch_seconds = seconds_before_ + seconds_since(epoch_start_);
   const double rate = train_seconds > 0 ? static_cast<double>(steps) / train_seconds : 0.0;
   row[layout_.timing] = epoch_seconds;
   row[layout_.timing + 1] = rate;
@@ -337,8 +382,8 @@ EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_ep
   outcome_.metrics.append(std::move(row));
   outcome_.metrics.write(ctx_.folder, plan_.metrics_file);
   if (evaluated && stop.status == RunStatus::Completed)
-    last_evaluated_row_ = static_cast<std::ptrdiff_t>(outcome_.metrics.size()) - 1;
-  ctx_.log.info(epoch_line(phase, phase_epoch, epoch_, outcome_.metrics, layout_, epoch_seconds, rate));
+    at_.last_evaluated_row = static_cast<std::int64_t>(outcome_.metrics.size()) - 1;
+  ctx_.log.info(epoch_line(phase, phase_epoch, at_.epoch, outcome_.metrics, layout_, epoch_seconds, rate));
   return stop;
 }
 

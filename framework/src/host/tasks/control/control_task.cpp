@@ -22,6 +22,7 @@
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
 #include "host/run/training/step_observer.hpp"
+#include "host/run/state/run_checkpoint.hpp"
 #include "host/run/training/training_loop.hpp"
 
 namespace colearn::host::control {
@@ -277,6 +278,7 @@ void run_control(RunContext& ctx) {
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
   learner->setup(shape, ctx.seed());
+  const auto learner_state = run::checkpoint_learner(ctx, *learner, experiment.learner.plugin);
   run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
   plan.metrics_file = "offline_metrics.csv";
   plan.summary_prefix = "offline_";
