@@ -11,6 +11,7 @@
 #include "colearn/error.hpp"
 #include "colearn/version.hpp"
 #include "host/config/experiment.hpp"
+#include "host/config/launcher_settings.hpp"
 #include "host/tasks/control/kinematics_command.hpp"
 #include "host/plugin/listing.hpp"
 #include "host/plugin/registry.hpp"
@@ -35,7 +36,9 @@ struct Verb {
 };
 
 const Verb kVerbs[] = {
-    {"run", "FILE [KEY=VALUE ...] [-m] [--cfg] [--out DIR] [-j N] [--quiet] | --manifest DIR --index I",
+    {"run",
+     "FILE [KEY=VALUE ...] [-m] [--cfg] [--out DIR] [-j N] [--launcher local|slurm [--wait] [--dry-run]] [--quiet] "
+     "| --manifest DIR --index I",
      "Runs an experiment (or its sweep) into a new run folder.",
      R"(  Runs the experiment FILE into a new run folder <output.dir or DIR>/<YYYYmmdd-HHMMSS>-<name>.
   With a `sweep:` section (or -m), runs every point (N at a time) into a sweep folder.
@@ -54,18 +57,31 @@ const Verb kVerbs[] = {
     --out DIR       parent folder of the run (default: the experiment's output.dir)
     -j N, --jobs N  sweep points run at once (default 1)
     -q, --quiet     no log echo and no progress line on stderr
+    --launcher L    where a sweep's points run: local (this machine's thread pool, -j N; the
+                    default) or slurm (job arrays; settings: launcher.KEY=VALUE overrides or a
+                    `launcher:` section, docs/cluster.md). slurm submits and returns, printing
+                    the job id(s) and the sweep folder
+    --wait          with slurm: wait until every point has ended, write and print the table
+    --dry-run       print what the launcher would do (for slurm: the batch script and the
+                    sbatch commands); nothing is created or submitted
   colearn run --manifest DIR --index I runs point I (0-based) of the sweep folder DIR from its
   config in DIR/manifest.json (what a cluster launcher's array task does).
   exit: 0 completed, 1 failed or diverged, 2 configuration error (nothing was written),
         130 interrupted (Ctrl-C; twice to quit at once).
 )"},
-    {"sweep", "status DIR | resume DIR [-j N] [--quiet]", "Shows or continues a sweep from its folder.",
+    {"sweep", "status DIR | resume DIR [-j N] [--launcher local|slurm [--wait]] [launcher.KEY=VALUE ...] [--quiet]",
+     "Shows or continues a sweep from its folder.",
      R"(  status DIR   every point of the sweep folder DIR (from its manifest.json) with its status:
                completed, running, killed (its process is gone), failed, interrupted,
-               diverged or pending (not started), and the counts.
+               diverged, queued (submitted to Slurm, with its job id) or pending (not
+               started), and the counts. Read from the run folders, so it works for a sweep
+               on a cluster too (no accounting needed).
   resume DIR   runs every point that is not completed or diverged, -j N at a time (a killed,
                failed or interrupted point's folder is kept in DIR/attempts/), and rewrites
-               sweep.csv and sweep.md. Refused (exit 2) when the experiment file with the
+               sweep.csv and sweep.md. --launcher slurm submits those points as a new
+               job array instead (points still queued in Slurm are left alone);
+               launcher.KEY=VALUE changes a launcher setting for this resume. Refused
+               (exit 2) when the experiment file with the
                sweep's overrides no longer composes to the configuration the sweep started
                with (config hash in manifest.json).
 )"},
@@ -150,6 +166,17 @@ std::size_t parse_index(const std::string& text) {
   return static_cast<std::size_t>(n);
 }
 
+/// --launcher NAME, checked against the launchers there are.
+std::string launcher_option(const std::vector<std::string>& args, std::size_t& i) {
+  const std::string name = option_value(args, i, "--launcher");
+  try {
+    colearn::host::config::check_launcher_name(name, "--launcher");
+  } catch (const colearn::Error& e) {
+    throw UsageError(e.what());
+  }
+  return name;
+}
+
 int command_run(const std::vector<std::string>& args) {
   std::string file, manifest;
   std::optional<std::size_t> index;
@@ -166,6 +193,9 @@ int command_run(const std::vector<std::string>& args) {
     else if (a.rfind("--jobs=", 0) == 0) options.jobs = parse_jobs(a.substr(7));
     else if (a.rfind("-j", 0) == 0 && a.size() > 2) options.jobs = parse_jobs(a.substr(2));
     else if (a == "--quiet" || a == "-q") options.quiet = true;
+    else if (a == "--launcher" || a.rfind("--launcher=", 0) == 0) options.launcher = launcher_option(args, i);
+    else if (a == "--wait") options.wait = true;
+    else if (a == "--dry-run") options.dry_run = true;
     else if (is_flag(a)) throw UsageError(fmt::format("run: unknown option '{}'", a));
     else if (file.empty()) file = a;
     else overrides.push_back(a);
@@ -174,6 +204,8 @@ int command_run(const std::vector<std::string>& args) {
     if (manifest.empty() || !index) throw UsageError("run: --manifest DIR and --index I go together");
     if (!file.empty() || !overrides.empty())
       throw UsageError("run --manifest: the point's config is in the manifest; no FILE or overrides");
+    if (!options.launcher.empty() || options.wait || options.dry_run)
+      throw UsageError("run --manifest runs one point here; --launcher, --wait and --dry-run are for sweeps");
     return run::run_manifest_point(manifest, *index, options);
   }
   if (file.empty()) throw UsageError("run: expected an experiment FILE");
@@ -205,9 +237,13 @@ int command_sweep(const std::vector<std::string>& args) {
   const std::string& action = args[0];
   std::string folder;
   run::RunOptions options;
+  std::vector<std::string> launcher_overrides;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a == "-j" || a == "--jobs") options.jobs = parse_jobs(option_value(args, i, a));
+    if (a == "--launcher" || a.rfind("--launcher=", 0) == 0) options.launcher = launcher_option(args, i);
+    else if (a == "--wait") options.wait = true;
+    else if (!is_flag(a) && a.find('=') != std::string::npos) launcher_overrides.push_back(a);
+    else if (a == "-j" || a == "--jobs") options.jobs = parse_jobs(option_value(args, i, a));
     else if (a.rfind("--jobs=", 0) == 0) options.jobs = parse_jobs(a.substr(7));
     else if (a.rfind("-j", 0) == 0 && a.size() > 2) options.jobs = parse_jobs(a.substr(2));
     else if (a == "--quiet" || a == "-q") options.quiet = true;
@@ -220,7 +256,9 @@ int command_sweep(const std::vector<std::string>& args) {
     fmt::print("{}", run::sweep_status(folder));
     return 0;
   }
-  if (action == "resume") return run::resume_sweep(folder, options);
+  if (action == "resume") return run::resume_sweep(folder, options, launcher_overrides);
+  if (!options.launcher.empty() || options.wait || !launcher_overrides.empty())
+    throw UsageError("sweep status: --launcher, --wait and launcher settings are for resume");
   throw UsageError(fmt::format("sweep: unknown action '{}'; expected status or resume", action));
 }
 

@@ -16,6 +16,7 @@
 
 #include "host/config/limits.hpp"
 #include "host/config/resolve.hpp"
+#include "host/config/section.hpp"
 #include "host/config/suggest.hpp"
 #include "host/paths.hpp"
 #include "host/plugin/registry.hpp"
@@ -27,16 +28,6 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* const kCommandLine = "<command line>";
-
-// Re-throws a located error with the dotted key in front: "schedule.limit_train: expected ...".
-template <class Read>
-auto at_key(const std::string& path, Read&& read) -> decltype(read()) {
-  try {
-    return read();
-  } catch (const LocatedError& e) {
-    throw LocatedError(e.where(), path.empty() ? e.message() : path + ": " + e.message());
-  }
-}
 
 std::string join_key(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
@@ -605,6 +596,8 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
     if (values) {
       if (over.key == "sweep" || over.key.rfind("sweep.", 0) == 0)
         throw LocatedError(where, "a sweep cannot vary its own settings");
+      if (over.key == "launcher" || over.key.rfind("launcher.", 0) == 0)
+        throw LocatedError(where, "a sweep cannot vary its launcher (the launcher runs all its points)");
       over.value = values->front();
       axes.push_back({i, *values});
     }
@@ -653,61 +646,6 @@ Node with_values(const Node& root, const std::vector<std::pair<std::string, Node
 // Strict validation of the host's keys
 
 namespace {
-
-/// A map section with a fixed set of keys: unknown keys are errors with a suggestion.
-class Section {
- public:
-  Section(const Node* node, std::string path, std::vector<std::string> known)
-      : node_(node), path_(std::move(path)), known_(std::move(known)) {
-    if (node_ && node_->is_null()) node_ = nullptr;
-    if (node_ && !node_->is_map())
-      throw LocatedError(node_->where,
-                         fmt::format("{}: expected a map with keys {}, got {}", path_, join_names(known_),
-                                     node_->describe()));
-    if (!node_) return;
-    for (std::size_t i = 0; i < node_->entries.size(); ++i) {
-      const std::string& key = node_->entries[i].first;
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      const SourceLocation& at = i < node_->key_where.size() ? node_->key_where[i] : node_->where;
-      const std::string suggestion = did_you_mean(key, known_);
-      throw LocatedError(at, fmt::format("{}unknown key '{}'{}", path_.empty() ? "" : path_ + ": ", key,
-                                         suggestion.empty() ? "; expected one of: " + join_names(known_)
-                                                            : suggestion));
-    }
-  }
-
-  const Node* get(const std::string& key) const { return node_ ? node_->find(key) : nullptr; }
-  std::string key_path(const std::string& key) const { return join_key(path_, key); }
-  bool present() const { return node_ != nullptr; }
-
-  [[noreturn]] void missing(const std::string& key, const std::string& why, const SourceLocation& fallback) const {
-    throw LocatedError(node_ ? node_->where : fallback,
-                       fmt::format("{}missing required key '{}' ({})", path_.empty() ? "" : path_ + ": ", key, why));
-  }
-
- private:
-  const Node* node_;
-  std::string path_;
-  std::vector<std::string> known_;
-};
-
-std::string read_string(const Node& node, const std::string& path) {
-  return at_key(path, [&]() -> std::string {
-    if (node.is_scalar()) return node.scalar;
-    throw LocatedError(node.where, "expected a string, got " + node.describe());
-  });
-}
-
-long long read_int(const Node& node, const std::string& path, long long min) {
-  const long long value = at_key(path, [&] { return node.as_int(); });
-  if (value < min)
-    throw LocatedError(node.where, fmt::format("{}: expected an integer >= {}, got {}", path, min, node.scalar));
-  return value;
-}
-
-bool read_bool(const Node& node, const std::string& path) {
-  return at_key(path, [&] { return node.as_bool(); });
-}
 
 // A relative path is taken relative to the file that wrote it (command-line values: the
 // working directory), so that included files can name paths next to themselves.
@@ -804,6 +742,8 @@ Sweep read_sweep(const Node& node, const Node& root) {
                                                limits::excerpt(key)));
       if (key == "sweep" || key.rfind("sweep.", 0) == 0)
         throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its own settings");
+      if (key == "launcher" || key.rfind("launcher.", 0) == 0)
+        throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its launcher (the launcher runs all its points)");
       if (!root.find_path(key)) {
         std::string prefix;
         std::vector<std::string> nearby = sibling_keys(root, key, &prefix);
@@ -900,7 +840,7 @@ Experiment parse_experiment(const Node& root, const std::string& file) {
   exp.resolved = root;
   const Section top(&root, "",
                     {"name", "description", "seed", "task", "data_dir", "plugin_path", "dataset", "learner", "plant",
-                     "control", "schedule", "evaluation", "output", "sweep", "defaults"});
+                     "control", "schedule", "evaluation", "output", "sweep", "launcher", "defaults"});
   const SourceLocation file_start = root.where.file.empty() ? SourceLocation{file, 1, 1} : root.where;
 
   exp.name = fs::path(file).stem().string();
@@ -972,6 +912,7 @@ Experiment parse_experiment(const Node& root, const std::string& file) {
     if (const Node* v = keys.get("plots")) exp.output.plots = read_bool(*v, "output.plots");
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
+  exp.launcher = read_launcher_settings(top.get("launcher"), file_start);
   return exp;
 }
 

@@ -11,6 +11,7 @@
 
 #include "colearn/params.hpp"
 #include "colearn/plugin.hpp"
+#include "host/config/launcher_settings.hpp"
 #include "host/config/node.hpp"
 
 namespace colearn::host {
@@ -78,6 +79,7 @@ struct Experiment {
   Evaluation evaluation;
   Sweep sweep;
   Output output;
+  LauncherSettings launcher;  // where a sweep's points run (host/config/launcher_settings.hpp)
   Node resolved;  // the composed tree, overrides applied: written as config.yaml
 };
 

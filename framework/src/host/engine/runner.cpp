@@ -21,6 +21,8 @@
 #include "host/run/files/run_state.hpp"
 #include "host/run/files/summary.hpp"
 #include "host/run/training/training_loop.hpp"
+#include "host/engine/launchers/launcher.hpp"
+#include "host/engine/launchers/slurm.hpp"
 #include "host/engine/sweep.hpp"
 
 namespace colearn::host::run {
@@ -123,6 +125,7 @@ nlohmann::json running_summary(const RunContext& ctx, const RunTimes& times) {
   j["status"] = "running";
   j["message"] = "";
   j["process"] = this_process();
+  if (nlohmann::json slurm = slurm_job_record(); !slurm.is_null()) j["slurm"] = std::move(slurm);
   j["heartbeat_seconds"] = kHeartbeatSeconds;
   return j;
 }
@@ -140,10 +143,15 @@ int exit_code(const RunResult& result) {
 
 RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
                   const std::string& stem, bool console, const std::atomic<bool>& interrupted) {
+  return run_in_folder(experiment, registry, create_unique_folder(parent, stem), console, interrupted);
+}
+
+RunResult run_in_folder(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& folder,
+                        bool console, const std::atomic<bool>& interrupted) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   RunResult result;
-  result.folder = create_unique_folder(parent, stem);
+  result.folder = absolute_folder(folder);
   RunContext ctx(experiment, registry, host_context_for(experiment, result.folder), RunFolder(result.folder),
                  interrupted, console);
   RunTimes times;
@@ -189,9 +197,11 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
   heartbeat.reset();  // stopped before the final summary, so nothing overwrites it
   times.finished = timestamp_iso8601();
   times.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  nlohmann::json summary;
   try {
-    nlohmann::json summary = summary_json(ctx, times);
+    summary = summary_json(ctx, times);
     summary["process"] = this_process();
+    if (nlohmann::json slurm = slurm_job_record(); !slurm.is_null()) summary["slurm"] = std::move(slurm);
     ctx.folder.write_file_atomic("summary.json", summary.dump(2) + "\n");
   } catch (const std::exception& error) {
     ctx.summary.stop(RunStatus::Failed, error.what());
@@ -202,6 +212,11 @@ RunResult run_one(const config::Experiment& experiment, const PluginRegistry& re
   result.status = ctx.summary.status;
   result.message = ctx.summary.message;
   result.final_metrics = ctx.summary.final_metrics;
+  // What the folder says (summary.json's final, with convergence_held): a sweep's tables are
+  // the same whether its points ran in this process or elsewhere (result_from_folder).
+  if (summary.contains("final") && summary["final"].is_object())
+    for (const auto& [name, value] : summary["final"].items())
+      if (value.is_number()) result.final_metrics[name] = value.get<double>();
   result.headline = ctx.summary.headline;
   result.warnings = ctx.summary.warnings;
   result.seconds = times.total_seconds;
@@ -232,6 +247,10 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
   validate_experiment(experiment, registry);  // configuration errors: before any folder exists
 
   const std::string parent = options.out_dir.empty() ? experiment.output.dir : options.out_dir;
+  if (experiment.sweep.empty() && (launcher_name(options, experiment.launcher) != "local" || options.dry_run))
+    throw Error(fmt::format("{}: a launcher runs the points of a sweep and this experiment has none; for one run on "
+                            "a cluster make it a sweep of one point: add the override ++sweep.seeds=[{}]",
+                            file, experiment.seed));
   install_interrupt_handlers();
   if (!experiment.sweep.empty()) {
     SweepOrigin origin;
@@ -239,7 +258,7 @@ int run_experiment_file(const std::string& file, const std::vector<std::string>&
     origin.overrides = overrides;
     origin.multirun = options.multirun;
     const auto [folder, code] = run_sweep(experiment, registry, parent, options, origin);
-    fmt::print("{}\n", folder);
+    if (!options.dry_run) fmt::print("{}\n", folder);  // a dry run made no folder
     return code;
   }
   const std::string stem = timestamp_for_folder() + "-" + safe_file_name(experiment.name);

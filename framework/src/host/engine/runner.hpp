@@ -19,6 +19,9 @@ struct RunOptions {
   bool quiet = false;   // no log echo and no progress line on stderr
   bool multirun = false;      // -m: overrides with several values become sweep axes
   bool print_config = false;  // --cfg: print the resolved config and exit
+  std::string launcher;       // --launcher NAME: where a sweep's points run ("" = launcher.name)
+  bool wait = false;          // --wait: a launcher that submits waits for the points, then writes the tables
+  bool dry_run = false;       // --dry-run: print what the launcher would do, create and submit nothing
 };
 
 /// How one run ended, as the CLI and a sweep need it.
@@ -48,6 +51,11 @@ void validate_experiment(const config::Experiment& experiment, const PluginRegis
 /// `console`: echo the log to stderr and draw the progress line.
 RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
                   const std::string& stem, bool console, const std::atomic<bool>& interrupted);
+
+/// Like run_one, into `folder`, which exists already and holds no run (a point a launcher
+/// made at submission, its summary.json saying "queued").
+RunResult run_in_folder(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& folder,
+                        bool console, const std::atomic<bool>& interrupted);
 
 /// The exit code of a finished run: 0 completed, 130 interrupted, 2 configuration error,
 /// 1 otherwise (failed, diverged).

@@ -23,6 +23,8 @@
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_log.hpp"
 #include "host/run/files/run_state.hpp"
+#include "host/engine/launchers/launcher.hpp"
+#include "host/engine/launchers/slurm.hpp"
 
 namespace colearn::host::run {
 
@@ -123,7 +125,8 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment) {
 }
 
 config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point) {
-  // The root without its `sweep:` (which may hold thousands of values): copied per point.
+  // The root without its `sweep:` (which may hold thousands of values) and its `launcher:`
+  // (where the points run, not what they compute): copied per point.
   const config::Node& resolved = experiment.resolved;
   config::Node base;
   base.kind = resolved.kind;
@@ -132,7 +135,7 @@ config::Experiment point_experiment(const config::Experiment& experiment, const 
   base.quoted = resolved.quoted;
   base.items = resolved.items;
   for (std::size_t i = 0; i < resolved.entries.size(); ++i) {
-    if (resolved.entries[i].first == "sweep") continue;
+    if (resolved.entries[i].first == "sweep" || resolved.entries[i].first == "launcher") continue;
     base.entries.push_back(resolved.entries[i]);
     base.key_where.push_back(i < resolved.key_where.size() ? resolved.key_where[i] : resolved.where);
   }
@@ -287,56 +290,6 @@ struct SweepRun {
   RunLog& log;
 };
 
-/// The line a finished point gets on the console and in sweep.log.
-std::string point_line(std::size_t finished, std::size_t total, const std::string& name, const RunResult& r) {
-  std::string metrics;
-  for (const auto& [metric, value] : r.final_metrics)
-    if (metric.rfind("test_", 0) == 0) metrics += fmt::format(" {}={:.4g}", metric, value);
-  const std::size_t warnings = r.warnings.size();
-  return fmt::format("[{}/{}] {} {}{} ({:.1f} s){}{}", finished, total, to_string(r.status), name, metrics, r.seconds,
-                     warnings ? fmt::format(" ({} warning{}: {})", warnings, warnings > 1 ? "s" : "", r.warnings.front())
-                              : std::string(),
-                     r.message.empty() ? "" : ": " + r.message);
-}
-
-/// Runs the points `todo` (indices into the manifest), `jobs` at a time, each from its
-/// config in the manifest, into results[i].
-void run_points(const SweepRun& s, const std::vector<std::size_t>& todo, std::vector<RunResult>& results,
-                const RunOptions& options) {
-  const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
-  std::atomic<std::size_t> next{0};
-  std::mutex console;
-  std::size_t finished = 0;
-  const std::atomic<bool>& interrupted = interrupt_flag();
-  auto worker = [&] {
-    for (;;) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      const std::size_t i = todo[k];
-      if (interrupted.load()) {
-        results[i].status = RunStatus::Interrupted;
-        results[i].message = "not started: the sweep was interrupted";
-        continue;
-      }
-      try {
-        // Made when it runs (validate_experiment checked it): only `jobs` configurations in memory.
-        results[i] = run_one(manifest_point_experiment(s.manifest, i), s.registry, s.folder.path(),
-                             s.manifest.points[i].name, false, interrupted);
-      } catch (const std::exception& error) {  // e.g. the folder could not be created
-        results[i].status = RunStatus::Failed;
-        results[i].message = error.what();
-      }
-      std::lock_guard<std::mutex> lock(console);
-      const std::string line = point_line(++finished, todo.size(), s.manifest.points[i].name, results[i]);
-      s.log.info(line);
-      if (!options.quiet) fmt::print(stderr, "colearn: {}\n", line);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 0; t < std::min(jobs, todo.size()); ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-}
-
 /// sweep.csv and sweep.md over every point, the outcome on the console and in sweep.log;
 /// returns the exit code.
 int finish_sweep(const SweepRun& s, const std::vector<SweepPoint>& points, const std::vector<RunResult>& results,
@@ -375,38 +328,6 @@ int finish_sweep(const SweepRun& s, const std::vector<SweepPoint>& points, const
     if (!outcome.first_problem.empty()) fmt::print(stderr, "colearn: {}\n", outcome.first_problem);
   }
   return outcome.exit_code;
-}
-
-RunStatus status_from_text(const std::string& text) {
-  if (text == "completed") return RunStatus::Completed;
-  if (text == "diverged") return RunStatus::Diverged;
-  if (text == "failed") return RunStatus::Failed;
-  return RunStatus::Interrupted;  // interrupted, killed, running elsewhere
-}
-
-/// What a finished point's folder says, as if it had just run.
-RunResult result_from_folder(const PointState& state) {
-  RunResult r;
-  r.status = status_from_text(state.status);
-  r.message = state.message;
-  r.folder = state.folder;
-  std::ifstream in(fs::path(state.folder) / "summary.json");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception&) {
-    return r;
-  }
-  if (j.contains("final") && j["final"].is_object())
-    for (const auto& [name, value] : j["final"].items())
-      if (value.is_number()) r.final_metrics[name] = value.get<double>();
-  if (j.contains("headline") && j["headline"].is_array())
-    for (const auto& h : j["headline"])
-      if (h.is_string()) r.headline.push_back(h.get<std::string>());
-  if (j.contains("warnings") && j["warnings"].is_array())
-    for (const auto& w : j["warnings"])
-      if (w.is_string()) r.warnings.push_back(w.get<std::string>());
-  return r;
 }
 
 /// Moves a point's earlier folder (killed, failed, interrupted) into <sweep>/attempts/, so
@@ -448,61 +369,172 @@ config::Experiment recomposed(const SweepManifest& manifest, PluginRegistry& reg
 
 }  // namespace
 
+namespace {
+RunStatus status_from_text(const std::string& text) {
+  if (text == "completed") return RunStatus::Completed;
+  if (text == "diverged") return RunStatus::Diverged;
+  if (text == "failed") return RunStatus::Failed;
+  return RunStatus::Interrupted;  // interrupted, killed, running elsewhere
+}
+
+}  // namespace
+
+RunResult result_from_folder(const PointState& state) {
+  RunResult r;
+  r.status = status_from_text(state.status);
+  r.message = state.message;
+  r.folder = state.folder;
+  std::ifstream in(fs::path(state.folder) / "summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception&) {
+    return r;
+  }
+  if (j.contains("final") && j["final"].is_object())
+    for (const auto& [name, value] : j["final"].items())
+      if (value.is_number()) r.final_metrics[name] = value.get<double>();
+  if (j.contains("headline") && j["headline"].is_array())
+    for (const auto& h : j["headline"])
+      if (h.is_string()) r.headline.push_back(h.get<std::string>());
+  if (j.contains("warnings") && j["warnings"].is_array())
+    for (const auto& w : j["warnings"])
+      if (w.is_string()) r.warnings.push_back(w.get<std::string>());
+  return r;
+}
+
+namespace {
+
+/// Runs (or submits) `todo` with the launcher the options and settings name; writes the
+/// tables when the points have all ended. Returns the exit code.
+int launch_points(Launcher& launcher, const SweepRun& s, const std::vector<SweepPoint>& points,
+                  const std::vector<std::size_t>& todo, std::vector<RunResult>& results, const RunOptions& options,
+                  const config::LauncherSettings& settings) {
+  const SweepLaunch launch{s.manifest, s.registry, s.log, options, settings};
+  if (!launcher.launch(launch, todo, results)) return 0;  // submitted; the points run on elsewhere
+  const int code = finish_sweep(s, points, results, options);
+  if (options.wait) {
+    std::ifstream table(s.folder.file("sweep.md"));
+    fmt::print("{}\n", std::string(std::istreambuf_iterator<char>(table), std::istreambuf_iterator<char>()));
+  }
+  return code;
+}
+
+}  // namespace
+
 std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
                                       const std::string& parent, const RunOptions& options,
                                       const SweepOrigin& origin) {
   const std::vector<SweepPoint> points = sweep_points(experiment);
-  const RunFolder folder(create_unique_folder(
-      parent, fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name))));
+  std::vector<std::size_t> all(points.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  const std::string stem = fmt::format("{}-{}-sweep", timestamp_for_folder(), safe_file_name(experiment.name));
+  if (options.dry_run) {  // the manifest in memory, for the folder the sweep would get
+    const SweepManifest manifest = make_manifest(experiment, registry, points,
+                                                 (fs::path(absolute_folder(parent)) / stem).string(), origin);
+    RunLog nowhere;
+    const SweepLaunch launch{manifest, registry, nowhere, options, experiment.launcher};
+    fmt::print("{}", make_launcher(launcher_name(options, experiment.launcher))->describe(launch, all));
+    return {manifest.folder, 0};
+  }
+  const std::unique_ptr<Launcher> launcher = make_launcher(launcher_name(options, experiment.launcher));
+  launcher->prepare();  // before the folder: a launcher that cannot run leaves nothing behind
+  const RunFolder folder(create_unique_folder(parent, stem));
   folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
   const SweepManifest manifest = make_manifest(experiment, registry, points, folder.path(), origin);
   write_manifest(manifest);  // before any point runs
   RunLog log;
   log.open(folder.file("sweep.log"), false);
   const std::size_t jobs = static_cast<std::size_t>(std::max(1, options.jobs));
-  log.info("sweep '{}': {} point(s), {} at a time", experiment.name, points.size(), std::min(jobs, points.size()));
+  log.info("sweep '{}': {} point(s), launcher {}{}", experiment.name, points.size(),
+           launcher_name(options, experiment.launcher),
+           launcher_name(options, experiment.launcher) == "local"
+               ? fmt::format(", {} at a time", std::min(jobs, points.size()))
+               : std::string());
 
   const SweepRun s{experiment, registry, manifest, folder, log};
   std::vector<RunResult> results(points.size());
-  std::vector<std::size_t> all(points.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
-  run_points(s, all, results, options);
-  return {folder.path(), finish_sweep(s, points, results, options)};
+  return {folder.path(), launch_points(*launcher, s, points, all, results, options, experiment.launcher)};
 }
 
-int resume_sweep(const std::string& sweep_folder, const RunOptions& options) {
-  const SweepManifest manifest = read_manifest(sweep_folder);
+namespace {
+
+/// Whether a point must run again on resume, and what to do with its folder first.
+enum class Resume { Done, Elsewhere, Rerun, RunInPlace };
+
+Resume resume_action(const PointState& state, bool slurm_jobs_queued) {
+  if (is_done(state.status)) return Resume::Done;
+  if (state.status == "running") return Resume::Elsewhere;
+  // A queued point whose jobs have all left the queue never started (cancelled, or its
+  // array task failed before colearn ran): its folder is only the queued marker.
+  if (state.status == "queued") return slurm_jobs_queued ? Resume::Elsewhere : Resume::RunInPlace;
+  return Resume::Rerun;
+}
+
+}  // namespace
+
+namespace {
+nlohmann::json read_summary(const std::string& folder) {
+  std::ifstream in(fs::path(folder) / "summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception&) {
+    return nullptr;
+  }
+  return j;
+}
+}  // namespace
+
+int resume_sweep(const std::string& sweep_folder, const RunOptions& options,
+                 const std::vector<std::string>& launcher_overrides) {
+  SweepManifest manifest = read_manifest(sweep_folder);
+  for (const std::string& o : launcher_overrides)
+    if (o.rfind("launcher.", 0) != 0 && o.rfind("++launcher.", 0) != 0 && o.rfind("+launcher.", 0) != 0)
+      throw Error(fmt::format("sweep resume: '{}': only launcher settings (launcher.KEY=VALUE) may change on resume", o));
+  manifest.origin.overrides.insert(manifest.origin.overrides.end(), launcher_overrides.begin(), launcher_overrides.end());
   PluginRegistry registry;
   const config::Experiment experiment = recomposed(manifest, registry);
   const std::vector<SweepPoint> points = sweep_points(experiment);
   if (points.size() != manifest.points.size())
     throw Error(fmt::format("{}: the manifest has {} points, the experiment {}", manifest.folder,
                             manifest.points.size(), points.size()));
+  const std::string launcher = launcher_name(options, experiment.launcher);
+  const std::unique_ptr<Launcher> chosen = make_launcher(launcher);
+  chosen->prepare();  // before any folder is moved aside
   RunLog log;
   log.open((fs::path(manifest.folder) / "sweep.log").string(), false);
+  bool any_queued = false;
+  for (const ManifestPoint& p : manifest.points) any_queued = any_queued || point_state(manifest, p).status == "queued";
+  const bool queued = any_queued && !slurm_jobs_in_queue(manifest.folder).empty();
   std::vector<RunResult> results(points.size());
   std::vector<std::size_t> todo;
   for (const ManifestPoint& p : manifest.points) {
     const PointState state = point_state(manifest, p);
-    if (is_done(state.status)) {
-      results[p.index] = result_from_folder(state);
-    } else if (state.status == "running") {
-      results[p.index].status = RunStatus::Interrupted;
-      results[p.index].message = "still running in another process; not resumed";
-      log.warn("{}: {}", p.name, results[p.index].message);
-    } else {
-      set_aside(manifest, state);
-      todo.push_back(p.index);
+    switch (resume_action(state, queued)) {
+      case Resume::Done: results[p.index] = result_from_folder(state); break;
+      case Resume::Elsewhere:
+        results[p.index].status = RunStatus::Interrupted;
+        results[p.index].message = fmt::format("still {} elsewhere; not resumed", state.status);
+        log.warn("{}: {}", p.name, results[p.index].message);
+        break;
+      case Resume::RunInPlace:
+        fs::remove_all(state.folder);  // the queued marker only: the launcher makes the folder again
+        todo.push_back(p.index);
+        break;
+      case Resume::Rerun:
+        set_aside(manifest, state);
+        todo.push_back(p.index);
+        break;
     }
   }
-  log.info("sweep resumed: {} of {} point(s) to run", todo.size(), points.size());
+  log.info("sweep resumed: {} of {} point(s) to run, launcher {}", todo.size(), points.size(), launcher);
   if (!options.quiet)
-    fmt::print(stderr, "colearn: resuming {}: {} of {} point(s) to run\n", manifest.folder, todo.size(),
-               points.size());
+    fmt::print(stderr, "colearn: resuming {}: {} of {} point(s) to run ({})\n", manifest.folder, todo.size(),
+               points.size(), launcher);
   install_interrupt_handlers();
   const SweepRun s{experiment, registry, manifest, RunFolder(manifest.folder), log};
-  run_points(s, todo, results, options);
-  const int code = finish_sweep(s, points, results, options);
+  const int code = launch_points(*chosen, s, points, todo, results, options, experiment.launcher);
   fmt::print("{}\n", manifest.folder);
   return code;
 }
@@ -519,12 +551,15 @@ int run_manifest_point(const std::string& sweep_folder, std::size_t index, const
   }
   if (state.status == "running")
     throw Error(fmt::format("{}: point {} ({}) is running in another process", manifest.folder, index, point.name));
-  set_aside(manifest, state);
+  const bool queued = state.status == "queued";  // made by a launcher at submission: run into it
+  if (!queued) set_aside(manifest, state);
   PluginRegistry registry;
   scan_plugins(experiment, registry);
   validate_experiment(experiment, registry);
   install_interrupt_handlers();
-  const RunResult result = run_one(experiment, registry, manifest.folder, point.name, !options.quiet, interrupt_flag());
+  const RunResult result =
+      queued ? run_in_folder(experiment, registry, state.folder, !options.quiet, interrupt_flag())
+             : run_one(experiment, registry, manifest.folder, point.name, !options.quiet, interrupt_flag());
   if (result.status != RunStatus::Completed) fmt::print(stderr, "colearn: {}: {}\n", to_string(result.status), result.message);
   fmt::print("{}\n", result.folder);
   return exit_code(result);
@@ -538,11 +573,13 @@ std::string sweep_status(const std::string& sweep_folder) {
     const PointState state = point_state(manifest, p);
     ++counts[state.status];
     std::string note = state.message;
+    if (state.status == "queued") note = slurm_queued_note(manifest.folder, read_summary(state.folder));
     std::replace(note.begin(), note.end(), '\n', ' ');
     std::replace(note.begin(), note.end(), '|', '/');
     table += fmt::format("| {} | {} | {} | {} |\n", p.index, p.name, state.status, note);
   }
-  const std::vector<std::string> order{"completed", "running", "killed", "failed", "interrupted", "diverged", "pending"};
+  const std::vector<std::string> order{"completed", "running", "queued",   "killed",
+                                       "failed",    "interrupted", "diverged", "pending"};
   std::vector<std::string> parts;
   for (const std::string& status : order)
     if (counts.count(status)) parts.push_back(fmt::format("{} {}", counts[status], status));

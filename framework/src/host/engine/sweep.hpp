@@ -32,20 +32,31 @@ std::vector<SweepPoint> sweep_points(const config::Experiment& experiment);
 /// parsed strictly.
 config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point);
 
-/// Runs every point into `<parent>/<stamp>-<name>-sweep/`, `jobs` at a time, printing one
-/// line per finished point on stderr (unless quiet); writes manifest.json there before the
-/// first point (sweep_manifest.hpp), then sweep.csv and sweep.md. Returns the sweep folder
-/// and the exit code (0, 1 if any point failed, 130 interrupted).
+/// Runs every point into `<parent>/<stamp>-<name>-sweep/` with the launcher of
+/// options.launcher or experiment.launcher (launchers/launcher.hpp): locally `jobs` at a
+/// time, printing one line per finished point on stderr (unless quiet), or submitted to
+/// Slurm. Writes manifest.json there before the first point (sweep_manifest.hpp), then,
+/// once every point has ended, sweep.csv and sweep.md (printed too with --wait). With
+/// --dry-run prints what the launcher would do and creates nothing. Returns the sweep
+/// folder and the exit code (0, 1 if any point failed, 130 interrupted; 0 when submitted).
 std::pair<std::string, int> run_sweep(const config::Experiment& experiment, const PluginRegistry& registry,
                                       const std::string& parent, const RunOptions& options,
                                       const SweepOrigin& origin);
 
-/// `colearn sweep resume DIR`: composes the sweep again from its manifest's origin and
+/// `colearn sweep resume DIR [--launcher NAME]`: composes the sweep again from its manifest's origin and
 /// refuses (colearn::Error) if its config hash changed; then runs every point that is not
 /// completed or diverged (a killed, failed or interrupted point's folder is moved into
 /// DIR/attempts/ first; a point still running elsewhere is left alone) and rewrites
 /// sweep.csv and sweep.md over all points. Prints DIR last; returns the exit code.
-int resume_sweep(const std::string& sweep_folder, const RunOptions& options);
+/// `launcher_overrides` (launcher.KEY=VALUE) change where and how the points run, never
+/// what they compute. A point still queued in Slurm is left alone; one queued by a job
+/// that has left the queue runs again.
+int resume_sweep(const std::string& sweep_folder, const RunOptions& options,
+                 const std::vector<std::string>& launcher_overrides = {});
+
+/// What a finished point's folder says (status, final metrics, headline, warnings), as
+/// if it had just run: how a launcher whose points ran elsewhere gets their results.
+RunResult result_from_folder(const PointState& state);
 
 /// `colearn run --manifest DIR --index I`: runs point I from its config in the manifest into
 /// its folder in DIR (an earlier killed or failed attempt moved into DIR/attempts/; a

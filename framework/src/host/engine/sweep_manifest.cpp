@@ -39,6 +39,9 @@ std::string text_hash(const std::string& text) {
 
 std::string manifest_config_text(const config::Experiment& experiment, const PluginRegistry& registry) {
   config::Node root = config::with_plugin_defaults(experiment, registry);
+  // Where the points run changes none of their numbers: a sweep started on Slurm may be
+  // resumed on the thread pool, or with another partition.
+  root.erase("launcher");
   // Paths the host resolved against the file that wrote them: absolute, so the text means
   // the same wherever it is read from.
   if (config::Node* data_dir = root.find("data_dir")) *data_dir = scalar(experiment.data_dir);
