@@ -618,6 +618,8 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
     if (values) {
       if (over.key == "sweep" || over.key.rfind("sweep.", 0) == 0)
         throw LocatedError(where, "a sweep cannot vary its own settings");
+      if (over.key == "launcher" || over.key.rfind("launcher.", 0) == 0)
+        throw LocatedError(where, "a sweep cannot vary its launcher (the launcher runs all its points)");
       over.value = values->front();
       axes.push_back({i, *values});
     }
@@ -785,6 +787,8 @@ Sweep read_sweep(const Node& node, const Node& root) {
                                                limits::excerpt(key)));
       if (key == "sweep" || key.rfind("sweep.", 0) == 0)
         throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its own settings");
+      if (key == "launcher" || key.rfind("launcher.", 0) == 0)
+        throw LocatedError(key_at, "sweep.grid: a sweep cannot vary its launcher (the launcher runs all its points)");
       if (!root.find_path(key)) {
         std::string prefix;
         std::vector<std::string> nearby = sibling_keys(root, key, &prefix);
@@ -1013,6 +1017,7 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
     exp.output.plots = output.params().get_bool("plots");
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
+  exp.launcher = read_launcher_settings(top.get("launcher"), file_start);
   return exp;
 }
 

@@ -11,6 +11,7 @@
 
 #include "colearn/params.hpp"
 #include "colearn/plugin.hpp"
+#include "host/config/launcher_settings.hpp"
 #include "host/config/node.hpp"
 
 namespace colearn::host {
@@ -94,6 +95,7 @@ struct Experiment {
   Evaluation evaluation;
   Sweep sweep;
   Output output;
+  LauncherSettings launcher;  // where a sweep's points run (host/config/launcher_settings.hpp)
   Node resolved;  // the composed tree, overrides applied: written as config.yaml
 
   /// The task's plugin section `name`; throws colearn::Error (a host bug) if the task has none.

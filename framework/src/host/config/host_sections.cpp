@@ -1,5 +1,7 @@
 #include "host/config/host_sections.hpp"
 
+#include "host/config/limits.hpp"
+
 namespace colearn::host::config {
 
 const HostSection& top_schema() {
@@ -14,7 +16,7 @@ const HostSection& top_schema() {
                          "where datasets find their files (relative: to this file); default $COLEARN_DATA_DIR, "
                          "else <source>/data"),
        ParamSpec::string_list("plugin_path", {}, "folders searched for plugins before the default path")},
-      {"defaults", "dataset", "learner", "schedule", "evaluation", "output", "sweep"}};
+      {"defaults", "dataset", "learner", "schedule", "evaluation", "output", "sweep", "launcher"}};
   return section;
 }
 
@@ -69,9 +71,43 @@ const HostSection& sweep_schema() {
   return section;
 }
 
+const HostSection& launcher_schema() {
+  // Where a sweep's points run, never what they compute: not part of any point's config nor
+  // of the sweep's config hash (docs/cluster.md). The Slurm formats of time and memory and
+  // the sbatch flags are checked further by read_launcher_settings.
+  static const HostSection section{
+      "launcher",
+      "where a sweep's points run: this machine's thread pool or Slurm job arrays (docs/cluster.md)",
+      {ParamSpec::string("name", "local", "local (the thread pool, -j N) or slurm; --launcher NAME wins")
+           .one_of({"local", "slurm"}),
+       ParamSpec::string("partition", "", "slurm: --partition; default: the cluster's default partition"),
+       ParamSpec::string("time", "",
+                         "slurm: --time per array task (minutes, HH:MM:SS or D-HH:MM:SS); default: the partition's"),
+       ParamSpec::integer("cpus_per_point", 1, "slurm: --cpus-per-task (a point runs on one thread)")
+           .min(1)
+           .max(100000),
+       ParamSpec::string("mem_per_point", "", "slurm: --mem, e.g. 500M or 2G; default: the cluster's"),
+       ParamSpec::integer("parallel", 0, "slurm: array tasks running at once (--array=0-N%P); 0: no limit")
+           .min(0)
+           .max(static_cast<double>(limits::kMaxSweepPoints)),
+       ParamSpec::integer("points_per_task", 1, "slurm: points one array task runs one after the other")
+           .min(1)
+           .max(static_cast<double>(limits::kMaxSweepPoints)),
+       ParamSpec::string_list("sbatch_flags", {}, "slurm: more #SBATCH options, as written (not --array)"),
+       ParamSpec::string_list("setup", {}, "slurm: shell lines the batch script runs before the points"),
+       ParamSpec::string("job_name", "", "slurm: --job-name; default: colearn-<experiment name>"),
+       ParamSpec::string("colearn", "", "slurm: the colearn the nodes run; default: this executable"),
+       ParamSpec::real("poll_seconds", 5.0, "slurm --wait: seconds between looks at the queue and the run folders")
+           .min(0.1)
+           .max(3600)
+           .with_unit("s")},
+      {}};
+  return section;
+}
+
 std::vector<const HostSection*> host_sections() {
   return {&top_schema(), &schedule_schema(), &phase_schema(), &evaluation_schema(), &output_schema(),
-          &sweep_schema()};
+          &sweep_schema(), &launcher_schema()};
 }
 
 }  // namespace colearn::host::config
