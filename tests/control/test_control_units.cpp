@@ -4,6 +4,8 @@
 // controller and trajectory plugins built from it (located errors, the start pose).
 #include <cmath>
 
+#include <Eigen/QR>
+
 #include <catch2/catch.hpp>
 
 #include "finite_difference.hpp"
@@ -231,7 +233,7 @@ TEST_CASE("control: bad control keys give FILE:LINE:COL and what was expected", 
   refuses("control:\n  trajectory: {centre_from_q: [0, -1.2, 1.5]}\n",
           "exp.yaml:2:15: control.trajectory: expected {plugin: NAME, params: {...}}");
   refuses("control:\n  trajectory: {plugin: circle, parms: {}}\n",
-          "exp.yaml:2:33: unknown key 'control.trajectory.parms'; did you mean 'params'?");
+          "exp.yaml:2:32: unknown key 'control.trajectory.parms'; did you mean 'params'?");
   refuses("control:\n  trajectory: " + kCircle + "\n  track: {modes: [frozen, frozen]}\n",
           "exp.yaml:3:27: control.track.modes: 'frozen' is listed twice");
   refuses("control:\n  trajectory: " + kCircle + "\n  track: {modes: [offline]}\n",
@@ -244,7 +246,7 @@ TEST_CASE("control: bad control keys give FILE:LINE:COL and what was expected", 
           "control.measures.skip: expected less than control.track.duration");
   refuses("control:\n  trajectory: " + kCircle + "\n  feedback_gain: 2\n",
           "exp.yaml:3:18: control.feedback_gain: now a parameter of the controller plugin");
-  refuses("control:\n  feedback_gain: 2\n", "control.trajectory: missing");
+  refuses("control:\n  track: {duration: 3}\n", "control.trajectory: missing");
   refuses("control: 3\n", "control: expected a map");
 }
 
@@ -260,11 +262,11 @@ TEST_CASE("control: the plugins' parameters are refused at FILE:LINE:COL", "[con
   refuses("control:\n  trajectory: " + kCircle + "\n  controller: {plugin: resolved_rate, params: {damping: -1}}\n",
           "exp.yaml:3:57: control.controller.params.damping: expected a number in [0, inf)");
   refuses("control:\n  trajectory: " + kCircle + "\n  controller: {plugin: resolved_rat}\n",
-          "exp.yaml:3:25: control.controller: no controller plugin 'resolved_rat'; available: resolved_rate");
+          "exp.yaml:3:24: control.controller: no controller plugin 'resolved_rat'; available: resolved_rate");
   refuses("control:\n  trajectory: {plugin: square}\n", "no trajectory plugin 'square'; available: circle");
   // Checked by the plugin, located at the parameter that set it.
   refuses("control:\n  trajectory: {plugin: circle, params: {centre_from_q: [0, -1.2]}}\n",
-          "exp.yaml:2:54: control.trajectory.params.centre_from_q: expected a list of 3 numbers");
+          "exp.yaml:2:56: control.trajectory.params.centre_from_q: expected a list of 3 numbers");
   refuses("control:\n  trajectory: {plugin: circle, params: {centre: [0, 0, 0.5], centre_from_q: [0, -1.2, 1.5]}}\n",
           "exactly one of centre");
   refuses("control:\n  trajectory: {plugin: circle, params: {centre: [0, 0, 0.5]}}\n",

@@ -82,10 +82,10 @@ step "checking an experiment's plugin_path: key finds softsign"
 experiment=$work/softsign.yaml
 sed "s|@PLUGIN_DIR@|$work/example|" "$here/softsign_experiment.yaml.in" > "$experiment"
 # The experiment's dataset and learner are in-tree; its activation is only on plugin_path.
-COLEARN_DATA_DIR=$source/data "$colearn" validate "$experiment" ||
+COLEARN_DATA_DIR=${COLEARN_DATA_DIR:-$source/data} "$colearn" validate "$experiment" ||
   fail "colearn validate $experiment (plugin_path: $work/example) did not accept softsign"
 sed '/^plugin_path:/,/^  -/d' "$experiment" > "$work/no_plugin_path.yaml"
-if out=$(COLEARN_DATA_DIR=$source/data "$colearn" validate "$work/no_plugin_path.yaml" 2>&1); then
+if out=$(COLEARN_DATA_DIR=${COLEARN_DATA_DIR:-$source/data} "$colearn" validate "$work/no_plugin_path.yaml" 2>&1); then
   fail "without plugin_path the experiment should not validate, but it did: $out"
 fi
 grep -q "softsign" <<< "$out" || fail "without plugin_path the error should name softsign: $out"

@@ -12,6 +12,6 @@ schedule:
     - {phase: pretrain, epochs: 1}
 output: {plots: false}
 control:
-  trajectory: {centre_from_q: [0.0, -1.2, 1.5], radius: 0.1, period: 10.0, plane: xz}
+  trajectory: {plugin: circle, params: {centre_from_q: [0.0, -1.2, 1.5], radius: 0.1, period: 10.0, plane: xz}}
   collect: {duration: 2.0, perturbation: 0.1}
   track: {duration: 2.0, modes: [frozen, online]}

@@ -7,7 +7,7 @@ dataset:
   params: {preset: mnist, limit_train: 60, limit_test: 20}
 learner:
   plugin: sgd
-  params: {hidden: [4]}
+  params: {hidden: [4], learning_rate: 0.1}
 schedule:
   phases:
     - {phase: train, epochs: 1}
