@@ -18,13 +18,14 @@ struct HostSection {
   std::vector<std::string> structured;  // keys read by hand (lists of maps, plugin sections)
 };
 
-/// Top level, schedule, schedule.phases[i], evaluation, output, sweep (tasks add theirs).
+/// Top level, schedule, schedule.phases[i], evaluation, output, sweep, launcher (tasks add theirs).
 const HostSection& top_schema();
 const HostSection& schedule_schema();
 const HostSection& phase_schema();
 const HostSection& evaluation_schema();
 const HostSection& output_schema();
 const HostSection& sweep_schema();
+const HostSection& launcher_schema();
 
 /// All of the above, in file order.
 std::vector<const HostSection*> host_sections();

@@ -19,6 +19,9 @@ struct RunOptions {
   bool quiet = false;   // no log echo and no progress line on stderr
   bool multirun = false;      // -m: overrides with several values become sweep axes
   bool print_config = false;  // --cfg: print the resolved config and exit
+  std::string launcher;       // --launcher NAME: where a sweep's points run ("" = launcher.name)
+  bool wait = false;          // --wait: a launcher that submits waits for the points, then writes the tables
+  bool dry_run = false;       // --dry-run: print what the launcher would do, create and submit nothing
 };
 
 /// How one run ended, as the CLI and a sweep need it.
@@ -49,7 +52,8 @@ void validate_experiment(const config::Experiment& experiment, const PluginRegis
 RunResult run_one(const config::Experiment& experiment, const PluginRegistry& registry, const std::string& parent,
                   const std::string& stem, bool console, const std::atomic<bool>& interrupted);
 
-/// Runs `experiment` in the existing folder `folder` (run_one's work after creating it).
+/// Runs `experiment` in the existing folder `folder` (run_one's work after creating it; or a
+/// point a launcher made at submission, its summary.json saying "queued").
 /// With `resume`, a checkpoint of an earlier process of this run (colearn resume): the run
 /// continues from it, appending to run.log and rewriting the other files.
 RunResult run_in_folder(const config::Experiment& experiment, const PluginRegistry& registry,
