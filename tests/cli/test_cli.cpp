@@ -218,7 +218,7 @@ TEST_CASE("same seed gives identical metrics, another seed different ones", "[cl
   CHECK(a != c);
 }
 
-TEST_CASE("a sweep runs grid x seeds; -j 2 gives the numbers of -j 1", "[cli][sweep]") {
+TEST_CASE("a sweep runs grid x seeds, -j 2 gives the numbers of -j 1", "[cli][sweep]") {
   Project p(R"(sweep:
   grid:
     learner.params.learning_rate: [0.5, 0.05]
@@ -563,7 +563,7 @@ TEST_CASE("multirun sweeps from the command line (-m): the YAML sweep's points, 
   CHECK_THAT(read_file(groups.last_line() + "/sweep.md"), Catch::Contains("| 2 | large | 1 | 1 completed |"));
 }
 
-TEST_CASE("report: differing keys and headline metrics; --metrics, --at, --sort, --format", "[cli][report]") {
+TEST_CASE("report: differing keys and headline metrics, --metrics, --at, --sort, --format", "[cli][report]") {
   Project p;
   const Result fast = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
   const Result slow = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet", "learner.params.learning_rate=0.05"});
@@ -608,9 +608,13 @@ TEST_CASE("report: differing keys and headline metrics; --metrics, --at, --sort,
   // --sort: by a metric, '-' for descending; an unknown column or option value is an error.
   const Result sorted = colearn_cli(p.tmp, {"report", a, b, "--sort", "-learner.params.learning_rate", "--format", "csv"});
   REQUIRE(sorted.exit_code == 0);
-  CHECK(sorted.out.find(a_name) < sorted.out.find(b_name));
+  // Whole rows: two runs made in the same second are named NAME and NAME-2.
+  const std::string a_row = "\n" + a_name + ",", b_row = "\n" + b_name + ",";
+  REQUIRE(sorted.out.find(a_row) != std::string::npos);
+  REQUIRE(sorted.out.find(b_row) != std::string::npos);
+  CHECK(sorted.out.find(a_row) < sorted.out.find(b_row));
   const Result ascending = colearn_cli(p.tmp, {"report", a, b, "--sort=learner.params.learning_rate", "--format", "csv"});
-  CHECK(ascending.out.find(b_name) < ascending.out.find(a_name));
+  CHECK(ascending.out.find(b_row) < ascending.out.find(a_row));
   const Result bad_sort = colearn_cli(p.tmp, {"report", a, b, "--sort", "nosuch"});
   CHECK(bad_sort.exit_code == 2);
   CHECK_THAT(bad_sort.err, Catch::Contains("--sort: 'nosuch' is not a column"));
@@ -691,7 +695,7 @@ fs::path only_subfolder(const std::string& parent) {
 
 }  // namespace
 
-TEST_CASE("a running run says so in summary.json; killed, report shows it as killed", "[cli][lifecycle]") {
+TEST_CASE("a running run says so in summary.json, killed, report shows it as killed", "[cli][lifecycle]") {
   Project p("", 2000, 50);
   const pid_t pid =
       start(p.tmp, {"run", p.experiment, "--out", p.runs, "schedule.phases=[{phase: train, epochs: 100000}]"}, "long");

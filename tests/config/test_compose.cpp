@@ -242,7 +242,7 @@ TEST_CASE("overrides: +group=option adds a group the defaults list does not name
   CHECK(string_at(compose(exp, {"+comment=tiny"}), "comment") == "tiny");
 }
 
-TEST_CASE("multirun: key=a,b,c and range() become sweep axes; without -m they are refused", "[config][compose]") {
+TEST_CASE("multirun: key=a,b,c and range() become sweep axes, without -m they are refused", "[config][compose]") {
   TempDir tmp;
   tmp.write("conf/learner/fast.yaml", "plugin: sgd\nparams: {rate: 0.5}\n");
   tmp.write("conf/learner/slow.yaml", "plugin: sgd\nparams: {rate: 0.01}\n");
@@ -298,7 +298,7 @@ TEST_CASE("multirun: key=a,b,c and range() become sweep axes; without -m they ar
   }
 }
 
-TEST_CASE("sweep.labels names an axis's values; a wrong count is refused", "[config][compose]") {
+TEST_CASE("sweep.labels names an axis's values, a wrong count is refused", "[config][compose]") {
   TempDir tmp;
   const std::string base = "dataset: {plugin: idx}\nlearner: {plugin: sgd, params: {hidden: [4]}}\n"
                            "schedule: {phases: [{phase: train, epochs: 1}]}\n";

@@ -103,7 +103,7 @@ std::string repeated(const std::string& part, std::size_t n, const std::string& 
 
 }  // namespace
 
-TEST_CASE("validate: ',' and '[],' as a file end with a syntax error", "[limits][cli]") {
+TEST_CASE("validate: a file holding a comma, or an empty list and a comma, ends with a syntax error", "[limits][cli]") {
   colearn::test::TempDir tmp;
   const std::string comma = tmp.write("comma.yaml", ",");
   check_refused(run_colearn(tmp, {"validate", comma}), comma + ":1:1: YAML syntax error: expected a value, got ','");
@@ -111,7 +111,7 @@ TEST_CASE("validate: ',' and '[],' as a file end with a syntax error", "[limits]
   check_refused(run_colearn(tmp, {"validate", list}), list + ":1:3: YAML syntax error: expected the end of the document");
 }
 
-TEST_CASE("validate: ',' and '[],' as override values end with a syntax error", "[limits][cli]") {
+TEST_CASE("validate: override values of a comma, or an empty list and a comma, end with a syntax error", "[limits][cli]") {
   colearn::test::TempDir tmp;
   check_refused(run_colearn(tmp, {"validate", kDefault, "description=,"}),
                 "<command line>:1: in override 'description=,': YAML syntax error: expected a value");

@@ -202,7 +202,7 @@ TEST_CASE("an interrupted run (SIGINT) checkpoints at the sample it stopped and 
   CHECK_THAT(again.err, Catch::Contains("completed, there is nothing to resume"));
 }
 
-TEST_CASE("SIGUSR1 preempts: checkpoint, status preempted, exit 75; run --manifest resumes the point",
+TEST_CASE("SIGUSR1 preempts: checkpoint, status preempted, exit 75, run --manifest resumes the point",
           "[resume][preempt][sweep]") {
   Supervised s(std::string(kSgd) + "sweep:\n  grid:\n    learner.params.learning_rate: [0.2]\n");
   const fs::path whole_parent = s.tmp.path() / "whole";

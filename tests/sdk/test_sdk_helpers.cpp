@@ -45,7 +45,7 @@ TEST_CASE("NormalDraw: reproducible, reseeding restarts it, moments of a standar
   CHECK(y() == z());
 }
 
-TEST_CASE("shuffle_in_place gives a permutation; mix_seed decorrelates neighbours", "[sdk][random]") {
+TEST_CASE("shuffle_in_place gives a permutation, mix_seed decorrelates neighbours", "[sdk][random]") {
   std::vector<std::size_t> order{0, 1, 2, 3, 4, 5, 6, 7};
   std::mt19937_64 rng(colearn::mix_seed(1));
   colearn::shuffle_in_place(order, rng);

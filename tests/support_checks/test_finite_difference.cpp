@@ -67,7 +67,7 @@ TEST_CASE("fd: scalar gradients, by value and in place", "[support][fd]") {
       check_gradient_in_place(flat, loss, Eigen::Map<const Eigen::VectorXd>(off.data(), off.size())).ok);
 }
 
-TEST_CASE("fd: elementwise derivatives; NaN never passes", "[support][fd]") {
+TEST_CASE("fd: elementwise derivatives, NaN never passes", "[support][fd]") {
   auto value = [](const Eigen::VectorXd& z, Eigen::VectorXd& s) { s = z.array().exp().matrix(); };
   auto right = [](const Eigen::VectorXd&, const Eigen::VectorXd& s, Eigen::VectorXd& ds) { ds = s; };
   auto scaled = [](const Eigen::VectorXd&, const Eigen::VectorXd& s, Eigen::VectorXd& ds) { ds = 1.001 * s; };

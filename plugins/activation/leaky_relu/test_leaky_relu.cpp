@@ -7,7 +7,7 @@
 using colearn::Activation;
 using namespace colearn::test;
 
-TEST_CASE("leaky_relu: parameter slope, default 0.01, range [0, 1)", "[activation][leaky_relu]") {
+TEST_CASE("leaky_relu: parameter slope, default 0.01, range 0 <= slope < 1", "[activation][leaky_relu]") {
   const auto& record = built_plugin(colearn::PluginKind::Activation, "leaky_relu");
   REQUIRE(record.params.size() == 1);
   const colearn::ParamSpec& slope = record.params.front();
@@ -27,7 +27,7 @@ TEST_CASE("leaky_relu: parameter slope, default 0.01, range [0, 1)", "[activatio
   CHECK_THROWS_AS(make_plugin<Activation>("leaky_relu", {{"slope", 1.5}}), colearn::ConfigError);
 }
 
-TEST_CASE("leaky_relu: known values; derivative 1 at the kink z = 0", "[activation][leaky_relu]") {
+TEST_CASE("leaky_relu: known values, derivative 1 at the kink z = 0", "[activation][leaky_relu]") {
   auto act = make_plugin<Activation>("leaky_relu", {{"slope", 0.1}});
   Eigen::VectorXd z(5), s(5), ds(5);
   z << -2.0, -1e-300, 0.0, 3.0, -0.0;

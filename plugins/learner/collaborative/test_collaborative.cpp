@@ -485,7 +485,7 @@ TEST_CASE("collaborative: the spectral bound gives the numbers of Eigen's 16 x 1
   CHECK(compared == 600 * 7);
 }
 
-TEST_CASE("collaborative: gain never exceeds the bound; equals l0 when the bound is loose",
+TEST_CASE("collaborative: gain never exceeds the bound, equals l0 when the bound is loose",
           "[learner][collaborative][gain]") {
   const std::string norm = GENERATE(as<std::string>{}, "spectral", "frobenius");
   INFO("norm " << norm);
@@ -578,7 +578,7 @@ TEST_CASE("collaborative: head errors fall on a teacher-student task", "[learner
   for (Index o = 0; o < 3; ++o) CHECK(last[o] < 0.5 * first[o]);
 }
 
-TEST_CASE("collaborative: same seed and data give the same numbers; another seed does not",
+TEST_CASE("collaborative: same seed and data give the same numbers, another seed does not",
           "[learner][collaborative][determinism]") {
   auto run = [](std::uint64_t seed) {
     auto learner = make_built({{"hidden", ints({7, 5})}});
@@ -814,7 +814,7 @@ TEST_CASE("collaborative: a saved state continues training bit for bit", "[learn
   }
 }
 
-TEST_CASE("collaborative: a weights-only load keeps the phase to the schedule; refusals name both sides",
+TEST_CASE("collaborative: a weights-only load keeps the phase to the schedule, refusals name both sides",
           "[learner][collaborative][checkpoint]") {
   auto source = make_built({{"hidden", ints({9, 6})}});
   const ProblemShape shape{12, 3, 0, 3};
@@ -990,7 +990,7 @@ TEST_CASE("collaborative: update deferred with rank 1 is the sequential path bit
   CHECK(a.second == b.second);
 }
 
-TEST_CASE("collaborative: update deferred is deterministic; predict, weights and save change nothing; "
+TEST_CASE("collaborative: update deferred is deterministic, predict, weights and save change nothing, "
           "zero-skipping and unfused give its numbers bit for bit",
           "[learner][collaborative][deferred]") {
   const std::string precision = GENERATE(as<std::string>{}, "float", "double");

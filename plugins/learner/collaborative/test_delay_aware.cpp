@@ -176,7 +176,7 @@ TEST_CASE("delay-aware: in a scalar delayed loop the learner converges just belo
   }
 }
 
-TEST_CASE("delay-aware: the paper's certificate holds while a delayed loop diverges; the delay-aware rule keeps it "
+TEST_CASE("delay-aware: the paper's certificate holds while a delayed loop diverges, the delay-aware rule keeps it "
           "stable",
           "[learner][collaborative][delay]") {
   const double alpha_d = loop_alpha_d();

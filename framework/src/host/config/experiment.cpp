@@ -640,10 +640,18 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
     const bool group = groups.count(over.key) != 0;
     if (group) {
       // Each option is its own composition: the group's file with the experiment's keys on top.
+      // The other axes are left out: each point sets their values over this option, and the
+      // first value of one would otherwise be baked into every option.
       Node labels = sequence_node(over.where);
       for (const std::string& option : axis.values) {
-        std::vector<Override> with_option = parsed;
-        with_option[axis.override_index].value = option;
+        std::vector<Override> with_option;
+        for (std::size_t k = 0; k < parsed.size(); ++k) {
+          const bool other_axis = std::any_of(axes.begin(), axes.end(), [&](const Axis& a) {
+            return a.override_index == k && k != axis.override_index;
+          });
+          if (!other_axis) with_option.push_back(parsed[k]);
+          if (k == axis.override_index) with_option.back().value = option;
+        }
         const Node composed = compose_tree(path, with_option, nullptr);
         const Node* section = composed.find(over.key);
         values.items.push_back(section ? *section : Node());
