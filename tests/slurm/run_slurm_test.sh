@@ -8,6 +8,8 @@
 #   - --dry-run prints the expected batch script and sbatch command and creates nothing;
 #   - sweep status shows submitted points as queued with their job, and sweep resume
 #     --launcher slurm resubmits only the points that are missing, failed or never ran;
+#   - a point preempted by USR1 (scancel --signal=USR1 --batch) checkpoints, its array task
+#     requeues itself, and the requeued task resumes it to the local run's numbers;
 #   - a refused sbatch and a missing Slurm give clear errors.
 # Stops the daemons it started, by their pids. Skipped (exit 77) without Slurm or root.
 # usage: run_slurm_test.sh BUILD_DIR SOURCE_DIR
@@ -114,6 +116,34 @@ rm -rf "$HELD"/003-*
   fail "second resume: $(cat "$WORK/resume2.out")"
 [[ $(wc -l <"$HELD/slurm/submit-3.points") -eq 1 ]] || fail "resume should submit only the missing point"
 cmp "$LOCAL/sweep.csv" "$HELD/sweep.csv" || fail "sweep.csv differs after the second resume"
+
+step "preemption: USR1 mid-training, the point checkpoints, its task requeues itself and resumes"
+PRE=$HERE/preempt_sweep.yaml
+"$COLEARN" run "$PRE" --out "$OUT/pre-local" -j 1 --quiet >"$WORK/pre-local.out" || fail "local preempt run: $(cat "$WORK/pre-local.out")"
+"$COLEARN" run "$PRE" --out "$OUT/pre" --launcher slurm --quiet launcher.signal_seconds=60 \
+  >"$WORK/pre.out" 2>&1 || fail "preempt submission: $(cat "$WORK/pre.out")"
+PRE_SWEEP=$(tail -n 1 "$WORK/pre.out")
+job=$(sed -n 's/.*"job_id": "\([0-9]*\)".*/\1/p' "$PRE_SWEEP/slurm/submit-1.json" | head -n 1)
+point=$(ls -d "$PRE_SWEEP"/001-*/)
+for _ in $(seq 600); do [[ -e $point/checkpoint.ckpt ]] && grep -q "phase pretrain" "$point/run.log" 2>/dev/null && break; sleep 0.1; done
+[[ -e $point/checkpoint.ckpt ]] || fail "the point wrote no checkpoint: $(cat "$point/run.log" 2>/dev/null)"
+scancel --signal=USR1 --batch "${job}_0" || fail "scancel --signal=USR1 failed"
+for _ in $(seq 300); do grep -q "requeueing array task" "$point/slurm.log" 2>/dev/null && break; sleep 0.1; done
+grep -q "requeueing array task" "$point/slurm.log" || fail "the task did not requeue itself: $(cat "$point/slurm.log")"
+for _ in $(seq 100); do squeue --noheader --states=PENDING | grep -q . && break; sleep 0.1; done
+scontrol update jobid="${job}_0" StartTime=now 2>/dev/null  # a requeued job waits ~120 s otherwise
+for _ in $(seq 1200); do grep -q '"status": "completed"' "$point/summary.json" 2>/dev/null && break; sleep 0.1; done
+python3 - "$point/summary.json" <<'PY' || fail "the resumed point: $(cat "$point/summary.json")"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["status"] == "completed", s["status"]
+assert s.get("resumes", 0) >= 1, "not resumed"
+assert s["slurm"]["restart_count"] == "1", s["slurm"]
+PY
+"$COLEARN" sweep resume "$PRE_SWEEP" --launcher slurm --wait --quiet "${fast[@]}" >"$WORK/pre-tables.out" 2>&1 ||
+  fail "writing the preempted sweep's tables: $(cat "$WORK/pre-tables.out")"
+cmp "$(tail -n 1 "$WORK/pre-local.out")/sweep.csv" "$PRE_SWEEP/sweep.csv" ||
+  fail "the preempted and resumed point differs from the uninterrupted local run"
 
 step "errors: sbatch refusing a partition, Slurm not on PATH"
 if "$COLEARN" run "$SWEEP" --out "$OUT/bad" --launcher slurm launcher.partition=nosuch >"$WORK/bad.out" 2>&1; then

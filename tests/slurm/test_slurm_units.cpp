@@ -64,7 +64,7 @@ TEST_CASE("launcher: errors are located and say what was expected") {
   CHECK(error_of("launcher:\n  partiton: short\n") ==
         "exp.yaml:2:3: launcher: unknown key 'partiton'; did you mean 'partition'?; known: name, partition, time, "
         "cpus_per_point, mem_per_point, parallel, points_per_task, sbatch_flags, setup, job_name, colearn, "
-        "poll_seconds");
+        "poll_seconds, signal_seconds, max_requeues");
   CHECK(error_of("launcher:\n  name: slurn\n") ==
         "exp.yaml:2:9: launcher.name: expected one of local, slurm, got slurn; did you mean 'slurm'?");
   CHECK(error_of("launcher:\n  time: 1h\n") ==
@@ -156,6 +156,16 @@ TEST_CASE("slurm: the batch script names its settings and quotes paths") {
                            "sweep='/data/my runs/it'\\''s-sweep'\n", "colearn=/opt/colearn/bin/colearn\n"})
     CHECK_THAT(script, Catch::Contains(line));
   CHECK_THAT(script, !Catch::Contains("--partition=\n"));
+  // Preemption and time limits, by default: USR1 two minutes ahead, the point passed it on,
+  // the task requeued on exit 75 within the budget.
+  for (const char* line : {"#SBATCH --signal=B:USR1@120\n", "#SBATCH --requeue\n", "max_requeues=3\n",
+                           "kill -USR1 \"$child\"", "if [ \"$rc\" -eq 75 ]; then",
+                           "scontrol requeue \"${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}\""})
+    CHECK_THAT(script, Catch::Contains(line));
+  s.signal_seconds = 0;
+  const std::string plain = run::slurm_batch_script(m, s, 10, 1, "/opt/colearn/bin/colearn");
+  CHECK_THAT(plain, !Catch::Contains("#SBATCH --signal"));
+  CHECK_THAT(plain, !Catch::Contains("#SBATCH --requeue"));
 }
 
 TEST_CASE("commands run without a shell: arguments arrive as given, a missing program is named") {

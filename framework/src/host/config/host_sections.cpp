@@ -106,7 +106,16 @@ const HostSection& launcher_schema() {
        ParamSpec::real("poll_seconds", 5.0, "slurm --wait: seconds between looks at the queue and the run folders")
            .min(0.1)
            .max(3600)
-           .with_unit("s")},
+           .with_unit("s"),
+       ParamSpec::integer("signal_seconds", 120,
+                          "slurm: --signal=B:USR1@N and --requeue: N s before the time limit a point "
+                          "checkpoints and its task is requeued to resume it; 0: neither")
+           .min(0)
+           .max(86400)
+           .with_unit("s"),
+       ParamSpec::integer("max_requeues", 3, "slurm: how often one array task requeues itself after a USR1 notice")
+           .min(0)
+           .max(1000)},
       {}};
   return section;
 }

@@ -105,6 +105,8 @@ void read_slurm_script(const LauncherReader& r, LauncherSettings& s) {
   s.job_name = r.one_line("job_name");
   s.colearn = r.one_line("colearn");
   s.poll_seconds = r.params().get_real("poll_seconds");
+  s.signal_seconds = static_cast<int>(r.params().get_int("signal_seconds"));
+  s.max_requeues = static_cast<int>(r.params().get_int("max_requeues"));
 }
 
 const ParamSpec& name_spec() {

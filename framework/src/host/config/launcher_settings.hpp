@@ -27,6 +27,11 @@ struct LauncherSettings {
   std::string job_name;        // "" = colearn-<experiment name>
   std::string colearn;         // the colearn the nodes run; "" = this executable (absolute)
   double poll_seconds = 5.0;   // --wait: seconds between looks at the queue and the run folders
+  // Preemption and time limits: Slurm sends USR1 to the batch shell signal_seconds before
+  // the limit (or on preemption); the point checkpoints and exits 75, and the task requeues
+  // itself (up to max_requeues times) so that the point resumes. 0: no --signal, no --requeue.
+  int signal_seconds = 120;
+  int max_requeues = 3;
 };
 
 /// The names a launcher may have.

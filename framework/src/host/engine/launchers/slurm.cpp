@@ -160,18 +160,28 @@ std::string slurm_batch_script(const SweepManifest& m, const config::LauncherSet
   if (!s.time.empty()) t += fmt::format("#SBATCH --time={}\n", s.time);
   t += fmt::format("#SBATCH --cpus-per-task={}\n", s.cpus_per_point);
   if (!s.mem_per_point.empty()) t += fmt::format("#SBATCH --mem={}\n", s.mem_per_point);
+  if (s.signal_seconds > 0) {
+    t += fmt::format("#SBATCH --signal=B:USR1@{}\n", s.signal_seconds);
+    t += "#SBATCH --requeue\n";
+  }
   for (const std::string& flag : s.sbatch_flags) t += fmt::format("#SBATCH {}\n", flag);
   t += "\nset -u\n";
   t += fmt::format("sweep={}\n", shell_quote(folder));
   t += fmt::format("colearn={}\n", shell_quote(colearn));
   t += fmt::format("points=\"$sweep/slurm/{}.points\"\n", stem);
   t += fmt::format("per_task={}\n", s.points_per_task);
+  t += fmt::format("max_requeues={}\n", s.max_requeues);
   t += fmt::format("offset=${{1:?the offset of this array in slurm/{}.points, see slurm/{}.json}}\n", stem, stem);
   if (!s.setup.empty()) {
     t += "\n# launcher.setup\n";
     for (const std::string& line : s.setup) t += line + "\n";
   }
-  t += R"(
+  t += R"SCRIPT(
+# USR1 (Slurm's notice before the time limit, or of preemption; --signal=B:USR1) goes to
+# the batch shell: pass it on to the running point, which checkpoints and exits 75.
+child=
+trap '[ -n "$child" ] && kill -USR1 "$child" 2>/dev/null' USR1
+
 status=0
 first=$(( offset + SLURM_ARRAY_TASK_ID * per_task ))
 for (( pos = first; pos < first + per_task; ++pos )); do
@@ -179,12 +189,36 @@ for (( pos = first; pos < first + per_task; ++pos )); do
   [ "${#line[@]}" -eq 1 ] || break
   index=${line[0]%%$'\t'*}
   folder=${line[0]#*$'\t'}
-  "$colearn" run --manifest "$sweep" --index "$index" --quiet >>"$sweep/$folder/slurm.log" 2>&1
-  rc=$?
+  "$colearn" run --manifest "$sweep" --index "$index" --quiet >>"$sweep/$folder/slurm.log" 2>&1 &
+  child=$!
+  while :; do
+    wait "$child"
+    rc=$?
+    # Above 128 with the point still alive: wait returned for the trap, not for its exit.
+    if [ "$rc" -gt 128 ] && kill -0 "$child" 2>/dev/null; then continue; fi
+    break
+  done
+  if [ "$rc" -gt 128 ]; then  # it ended just after the trap: its own status, if not reaped yet
+    wait "$child" 2>/dev/null
+    again=$?
+    [ "$again" -eq 127 ] || rc=$again
+  fi
+  child=
+  if [ "$rc" -eq 75 ]; then
+    # Preempted with a checkpoint: requeue this task; its points run again from the manifest
+    # (completed ones are skipped, this one resumes from its checkpoint).
+    restarts=${SLURM_RESTART_COUNT:-0}
+    if [ "$restarts" -lt "$max_requeues" ]; then
+      echo "colearn: point $index preempted; requeueing array task ${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID} (restart $((restarts + 1)) of $max_requeues)" >>"$sweep/$folder/slurm.log"
+      scontrol requeue "${SLURM_ARRAY_JOB_ID}_${SLURM_ARRAY_TASK_ID}"
+      exit 0
+    fi
+    echo "colearn: point $index preempted after $restarts requeue(s), the limit (launcher.max_requeues): colearn sweep resume picks it up" >>"$sweep/$folder/slurm.log"
+  fi
   [ "$rc" -eq 0 ] || status=$rc
 done
 exit "$status"
-)";
+)SCRIPT";
   return t;
 }
 
