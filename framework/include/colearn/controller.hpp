@@ -19,6 +19,9 @@
 
 namespace colearn {
 
+class CheckpointReader;
+class CheckpointWriter;
+
 /// Sizes and timing of the loop a controller is set up for.
 struct ControlShape {
   Eigen::Index joints = 0;     // r: size of q and q_dot_cmd
@@ -55,6 +58,14 @@ class COLEARN_EXPORT Controller {
   /// Called before each closed-loop run (data collection, each tracking mode): forget any
   /// state of a previous run (filters, integrators). Stateless laws need not override it.
   virtual void reset() {}
+
+  /// What reset() forgets, for a run checkpoint between periods (colearn resume): a law
+  /// that carries state from one period to the next (a filter, an integrator) writes it
+  /// here and reads it back in load_state() (called after reset()), so the resumed loop
+  /// commands exactly what the uninterrupted one would. Stateless laws (whatever
+  /// command() keeps is overwritten by the next command()) need not override them.
+  virtual void save_state(CheckpointWriter& /*out*/) const {}
+  virtual void load_state(const CheckpointReader& /*in*/) {}
 
   /// The command for this period into `q_dot_cmd` (size r, preallocated by the host).
   virtual void command(const ControlInput& in, Eigen::Ref<Eigen::VectorXd> q_dot_cmd) = 0;

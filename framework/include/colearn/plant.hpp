@@ -13,6 +13,9 @@
 
 namespace colearn {
 
+class CheckpointReader;
+class CheckpointWriter;
+
 struct PlantInfo {
   Eigen::Index joints = 0;     // r: active joints, the size of q and q_dot the host sees
   Eigen::Index task_dim = 0;   // size of x (3: end-effector position)
@@ -60,6 +63,21 @@ class COLEARN_EXPORT Plant {
   /// Jacobian J = dx/dq (task_dim x r). The ground truth for data collection and tests.
   virtual void kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> x,
                           Eigen::Ref<Eigen::MatrixXd> jacobian) const = 0;
+
+  /// True when save_state() and load_state() are implemented: the host then checkpoints
+  /// a control run (colearn resume); a plant without them switches its checkpoints off.
+  virtual bool has_state() const { return false; }
+  /// Writes everything apply() and measure() depend on besides the constant parameters
+  /// (colearn/checkpoint.hpp): joint angles, queued commands, the current measurement's
+  /// noise, the noise stream's position, so that load_state() into a plant built from the
+  /// same parameters continues exactly as this one would: same numbers, bit for bit.
+  /// Called between periods; it must not change any later number.
+  virtual void save_state(CheckpointWriter& out) const;
+  /// Restores a state written by save_state() (after reset(), which it overrides wholly);
+  /// measure() then reports what it reported when the state was saved. Throws
+  /// colearn::Error naming the checkpoint (CheckpointReader::fail) for a state written by
+  /// another plant or for other settings (joints, latency).
+  virtual void load_state(const CheckpointReader& in);
 };
 
 }  // namespace colearn

@@ -81,6 +81,17 @@ class NormalDraw {
     return radius * std::cos(kTwoPi * u2);
   }
 
+  /// The whole state, for a checkpoint: the engine, and the second draw of the last pair
+  /// when it has not been handed out yet. restore() continues the same stream.
+  const std::mt19937_64& engine() const { return engine_; }
+  bool has_spare() const { return has_spare_; }
+  double spare() const { return spare_; }
+  void restore(const std::mt19937_64& engine, bool has_spare, double spare) {
+    engine_ = engine;
+    has_spare_ = has_spare;
+    spare_ = spare;
+  }
+
  private:
   std::mt19937_64 engine_;
   double spare_ = 0.0;

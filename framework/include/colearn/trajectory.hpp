@@ -6,7 +6,8 @@
 //
 // Spec apart from state: the constructor reads and checks Params; setup() resolves what
 // depends on the plant (e.g. a centre given as joint angles) and checks sizes. at() is
-// called once per period and must allocate nothing.
+// called once per period and must allocate nothing. A trajectory has no state: at() is a
+// function of t alone (const), so a resumed control run needs nothing from it.
 #pragma once
 
 #include <string>

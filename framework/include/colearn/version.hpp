@@ -4,7 +4,7 @@
 #include <cstddef>  // defines _GLIBCXX_USE_CXX11_ABI used below
 
 /// Bumped whenever an interface, PluginInfo or Params changes incompatibly.
-#define COLEARN_API_VERSION 3u
+#define COLEARN_API_VERSION 4u
 
 #define COLEARN_STRINGIFY_(x) #x
 #define COLEARN_STRINGIFY(x) COLEARN_STRINGIFY_(x)

@@ -12,6 +12,7 @@
 
 #include "colearn/error.hpp"
 #include "colearn/learner.hpp"
+#include "colearn/plant.hpp"
 
 namespace colearn {
 
@@ -310,6 +311,16 @@ void Learner::save_state(CheckpointWriter& /*out*/) const {
 
 void Learner::load_state(const CheckpointReader& in, StateScope /*scope*/) {
   in.fail("this learner cannot load a saved state (it does not implement load_state; has_state() is false)");
+}
+
+// --- the Plant defaults --------------------------------------------------------------------
+
+void Plant::save_state(CheckpointWriter& /*out*/) const {
+  throw Error("this plant cannot save its state (it does not implement save_state; has_state() is false)");
+}
+
+void Plant::load_state(const CheckpointReader& in) {
+  in.fail("this plant cannot load a saved state (it does not implement load_state; has_state() is false)");
 }
 
 }  // namespace colearn

@@ -5,6 +5,7 @@
 
 #include <catch2/catch.hpp>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/random.hpp"
 #include "finite_difference.hpp"
 #include "test_plugins.hpp"
@@ -163,6 +164,49 @@ TEST_CASE("ur5e: latency delays commands by whole periods", "[ur5e]") {
   plant->apply(Eigen::VectorXd::Constant(3, 9.0));
   plant->measure(m);
   CHECK(m.q_dot.norm() == 0.0);
+}
+
+TEST_CASE("ur5e: a saved state continues the same periods bit for bit in another plant", "[ur5e][state]") {
+  // Two active joints: 2 + 3 normal draws a period, so a state saved between periods
+  // holds a pending Box-Muller spare every other period; latency 2 fills the queue.
+  const Given settings{{"active_joints", std::vector<std::int64_t>{1, 2}}, {"latency_steps", std::int64_t{2}},
+                       {"noise_q", 0.01}, {"noise_x_dot", 0.002}};
+  auto plant = make_plugin<Plant>("ur5e", settings);
+  REQUIRE(plant->has_state());
+  Eigen::VectorXd q0(2), command(2);
+  q0 << -1.2, 1.5;
+  plant->reset(q0, 7);
+  PlantMeasurement m = sized(*plant), resumed_m = sized(*plant);
+  const auto command_at = [&](int k) {
+    command << 0.1 * std::sin(0.3 * k), -0.05 * std::cos(0.2 * k);
+    return command;
+  };
+  for (int k = 0; k < 5; ++k) plant->apply(command_at(k));
+  colearn::CheckpointWriter out("plant");
+  plant->save_state(out);
+  const colearn::CheckpointReader state(out.bytes(), "mem");
+  auto resumed = make_plugin<Plant>("ur5e", settings);
+  resumed->reset(Eigen::VectorXd::Zero(2), 99);  // load_state overrides whatever reset() set
+  resumed->load_state(state);
+  plant->measure(m);
+  resumed->measure(resumed_m);
+  CHECK(resumed_m.q == m.q);
+  CHECK(resumed_m.x_dot == m.x_dot);
+  for (int k = 5; k < 40; ++k) {
+    plant->apply(command_at(k));
+    resumed->apply(command_at(k));
+    plant->measure(m);
+    resumed->measure(resumed_m);
+    REQUIRE(resumed_m.q == m.q);
+    REQUIRE(resumed_m.q_dot == m.q_dot);
+    REQUIRE(resumed_m.x == m.x);
+    REQUIRE(resumed_m.x_dot == m.x_dot);
+  }
+  // Another latency or other joints: refused, naming the checkpoint.
+  auto other = make_plugin<Plant>("ur5e", {{"active_joints", std::vector<std::int64_t>{1, 2}}});
+  CHECK_THROWS_WITH(other->load_state(state), Catch::Contains("mem") && Catch::Contains("latency_steps 2"));
+  auto three = make_plugin<Plant>("ur5e", {{"latency_steps", std::int64_t{2}}});
+  CHECK_THROWS_WITH(three->load_state(state), Catch::Contains("active_joints"));
 }
 
 TEST_CASE("ur5e: measurement noise is seeded, zero-mean, with the configured std", "[ur5e]") {

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/error.hpp"
 #include "colearn/plant.hpp"
 #include "colearn/plugin.hpp"
@@ -188,6 +189,49 @@ class Ur5ePlant final : public Plant {
     flange_position_jacobian(dh_, full, position, full_jacobian);
     for (int i = 0; i < 3; ++i) x(i) = position(i);
     for (Eigen::Index j = 0; j < joints(); ++j) jacobian.col(j) = full_jacobian.col(active_[j]);
+  }
+
+  bool has_state() const override { return true; }
+
+  void save_state(CheckpointWriter& out) const override {
+    out.put_string("plant", "ur5e");
+    out.put_ints("active_joints", std::vector<std::int64_t>(active_.begin(), active_.end()));
+    out.put_int("latency_steps", latency_);
+    out.put_matrix("q", q_);
+    out.put_matrix("pending", pending_);
+    out.put_int("head", head_);
+    out.put_matrix("applied", applied_);
+    out.put_matrix("x", x_);
+    out.put_matrix("x_prev", x_prev_);
+    out.put_matrix("x_dot", x_dot_);
+    out.put_matrix("q_noise", q_noise_);
+    out.put_matrix("x_dot_noise", x_dot_noise_);
+    out.put_random_engine("noise_engine", noise_.engine());
+    out.put_int("noise_has_spare", noise_.has_spare() ? 1 : 0);
+    out.put_real("noise_spare", noise_.spare());
+  }
+
+  void load_state(const CheckpointReader& in) override {
+    if (!in.has("plant") || in.get_string("plant") != "ur5e") in.fail("not the state of a ur5e plant");
+    const std::vector<std::int64_t> active = in.get_ints("active_joints");
+    if (active != std::vector<std::int64_t>(active_.begin(), active_.end()))
+      in.fail("written for other active_joints than this plant's");
+    if (in.get_int("latency_steps") != latency_)
+      in.fail(fmt::format("written for latency_steps {}; this plant has {}", in.get_int("latency_steps"), latency_));
+    in.get_matrix("q", q_);
+    in.get_matrix("pending", pending_);
+    const std::int64_t head = in.get_int("head");
+    if (head < 0 || (latency_ > 0 && head >= latency_) || (latency_ == 0 && head != 0)) in.fail("damaged latency queue");
+    head_ = static_cast<int>(head);
+    in.get_matrix("applied", applied_);
+    in.get_matrix("x", x_);
+    in.get_matrix("x_prev", x_prev_);
+    in.get_matrix("x_dot", x_dot_);
+    in.get_matrix("q_noise", q_noise_);
+    in.get_matrix("x_dot_noise", x_dot_noise_);
+    std::mt19937_64 engine;
+    in.get_random_engine("noise_engine", engine);
+    noise_.restore(engine, in.get_int("noise_has_spare") != 0, in.get_real("noise_spare"));
   }
 
  private:

@@ -2,9 +2,11 @@
 //     v = x_dot_d - a e - k_i * integral of e dt,   e = x - x_d,
 //     q_dot_cmd = pinv_lambda(J) v,
 // built on the SDK's damped inverse. It has state (the integral), so it implements
-// reset(), and it reads the sample period from setup().
+// reset(), and save_state()/load_state() for a resumed run; it reads the sample period
+// from setup().
 #include <string>
 
+#include "colearn/checkpoint.hpp"
 #include "colearn/plugin.hpp"
 #include "colearn/resolved_rate.hpp"
 
@@ -33,6 +35,9 @@ class PiResolvedRate final : public colearn::Controller {
   }
 
   void reset() override { integral_.setZero(); }
+  // What carries from one period to the next: the integral (asked_ is set by command()).
+  void save_state(colearn::CheckpointWriter& out) const override { out.put_matrix("integral", integral_); }
+  void load_state(const colearn::CheckpointReader& in) override { in.get_matrix("integral", integral_); }
 
   void command(const colearn::ControlInput& in, Eigen::Ref<Eigen::VectorXd> q_dot_cmd) override {
     const Eigen::Vector3d error = Eigen::Vector3d(in.x) - Eigen::Vector3d(in.x_d);
