@@ -48,8 +48,8 @@ bool resumable(const std::string& folder, std::string* why) {
     return no(fmt::format("{}: the run is {}, there is nothing to resume", folder, status));
   if (status == "running") return no(fmt::format("{}: the run is still running (its process is alive)", folder));
   if (!fs::exists(path / kCheckpointFileName, ec))
-    return no(fmt::format("{}: the run is {} but has no {} (checkpoints off, or a learner that cannot save its "
-                          "state), so it cannot be resumed; run it again",
+    return no(fmt::format("{}: the run is {} but has no {} (checkpoints off, or a learner or plant that cannot "
+                          "save its state), so it cannot be resumed; run it again",
                           folder, status, kCheckpointFileName));
   return true;
 }

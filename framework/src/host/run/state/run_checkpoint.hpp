@@ -6,7 +6,8 @@
 //
 // Whoever carries state registers a part for as long as it runs: the runner (config,
 // summary so far), the task (its stage), the training loop (position, random stream,
-// shuffle order, partial epoch), the learner (its save_state), a control run's plant.
+// shuffle order, partial epoch), the learner (its save_state), a control run's loops
+// (tasks/control/control_state.hpp: period, rows so far, the plant's and controller's states).
 // write() asks every registered part in turn; a resumed run reads its records back
 // through RunContext::resume, each part by its own record names.
 #pragma once

@@ -64,6 +64,36 @@ void get_table(const CheckpointReader& in, MetricsTable& table) {
 
 }  // namespace
 
+void save_certificates(CheckpointWriter& out, const std::string& prefix,
+                       const std::vector<CertificateRecord>& certificates) {
+  std::string names;
+  Eigen::MatrixXd records(3, static_cast<Eigen::Index>(certificates.size()));
+  for (std::size_t i = 0; i < certificates.size(); ++i) {
+    const CertificateRecord& c = certificates[i];
+    names += c.name + '\n';
+    records.col(static_cast<Eigen::Index>(i)) << c.min_value, static_cast<double>(c.violating_steps),
+        static_cast<double>(c.steps_checked);
+  }
+  out.put_string(prefix + ".certificates", names);
+  out.put_matrix(prefix + ".certificate_records", records);
+}
+
+void load_certificates(const CheckpointReader& in, const std::string& prefix,
+                       std::vector<CertificateRecord>& certificates) {
+  std::string names;
+  for (const CertificateRecord& c : certificates) names += c.name + '\n';
+  if (in.get_string(prefix + ".certificates") != names) in.fail("written with other certificate diagnostics");
+  Eigen::MatrixXd records(3, static_cast<Eigen::Index>(certificates.size()));
+  in.get_matrix(prefix + ".certificate_records", records);
+  for (std::size_t i = 0; i < certificates.size(); ++i) {
+    CertificateRecord& c = certificates[i];
+    const auto col = records.col(static_cast<Eigen::Index>(i));
+    c.min_value = col(0);
+    c.violating_steps = static_cast<std::uint64_t>(col(1));
+    c.steps_checked = static_cast<std::uint64_t>(col(2));
+  }
+}
+
 void save_training_state(CheckpointWriter& out, const TrainingCarry& carry) {
   const TrainingPosition& at = carry.at;
   out.put_ints("training.position",
@@ -75,16 +105,7 @@ void save_training_state(CheckpointWriter& out, const TrainingCarry& carry) {
   out.put_ints("training.order", to_ints(carry.order));
   out.put_matrix("training.folded", carry.folded.accumulator());
   out.put_int("training.folded_steps", static_cast<std::int64_t>(carry.folded.steps()));
-  std::string names;
-  Eigen::MatrixXd records(3, static_cast<Eigen::Index>(carry.certificates.size()));
-  for (std::size_t i = 0; i < carry.certificates.size(); ++i) {
-    const CertificateRecord& c = carry.certificates[i];
-    names += c.name + '\n';
-    records.col(static_cast<Eigen::Index>(i)) << c.min_value, static_cast<double>(c.violating_steps),
-        static_cast<double>(c.steps_checked);
-  }
-  out.put_string("training.certificates", names);
-  out.put_matrix("training.certificate_records", records);
+  save_certificates(out, "training", carry.certificates);
   put_table(out, carry.metrics);
 }
 
@@ -114,18 +135,7 @@ void load_training_state(const CheckpointReader& in, const TrainingCarry& carry)
   Eigen::VectorXd folded(carry.folded.accumulator().size());
   in.get_matrix("training.folded", folded);
   carry.folded.restore(folded, static_cast<std::size_t>(in.get_int("training.folded_steps")));
-  std::string names;
-  for (const CertificateRecord& c : carry.certificates) names += c.name + '\n';
-  if (in.get_string("training.certificates") != names) in.fail("written with other certificate diagnostics");
-  Eigen::MatrixXd records(3, static_cast<Eigen::Index>(carry.certificates.size()));
-  in.get_matrix("training.certificate_records", records);
-  for (std::size_t i = 0; i < carry.certificates.size(); ++i) {
-    CertificateRecord& c = carry.certificates[i];
-    const auto col = records.col(static_cast<Eigen::Index>(i));
-    c.min_value = col(0);
-    c.violating_steps = static_cast<std::uint64_t>(col(1));
-    c.steps_checked = static_cast<std::uint64_t>(col(2));
-  }
+  load_certificates(in, "training", carry.certificates);
   get_table(in, carry.metrics);
 }
 

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "colearn/checkpoint.hpp"
@@ -39,6 +40,14 @@ struct TrainingCarry {
 };
 
 void save_training_state(CheckpointWriter& out, const TrainingCarry& carry);
+
+/// Certificate records as "<prefix>.certificates" (their names) and
+/// "<prefix>.certificate_records" (minimum, violating and checked steps, exactly);
+/// loading refuses records of other certificate names.
+void save_certificates(CheckpointWriter& out, const std::string& prefix,
+                       const std::vector<CertificateRecord>& certificates);
+void load_certificates(const CheckpointReader& in, const std::string& prefix,
+                       std::vector<CertificateRecord>& certificates);
 /// Whether `in` holds a training position (a control run past its offline training has none).
 bool has_training_state(const CheckpointReader& in);
 /// Overwrites the carry from `in`; refuses (CheckpointReader::fail) a state of another

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
 
 #include "colearn/random.hpp"
 #include "colearn/robot_log.hpp"
@@ -15,6 +16,18 @@ SmoothPerturbation::SmoothPerturbation(Eigen::Index joints, double sigma, double
   scale_ = std::sqrt(1.0 - keep_ * keep_) * std::sqrt(3.0) * sigma;
 }
 
+void SmoothPerturbation::save(CheckpointWriter& out, const std::string& prefix) const {
+  out.put_random_engine(prefix + ".engine", engine_);
+  out.put_matrix(prefix + ".value", value_);
+}
+
+void SmoothPerturbation::load(const CheckpointReader& in, const std::string& prefix) {
+  in.get_random_engine(prefix + ".engine", engine_);
+  in.get_matrix(prefix + ".value", value_);
+}
+
+bool has_collect_state(const CheckpointReader& in) { return in.has("control.collect.step"); }
+
 void SmoothPerturbation::advance() {
   for (Eigen::Index j = 0; j < value_.size(); ++j) {
     const double u = uniform_symmetric(engine_);  // [-1, 1)
@@ -23,7 +36,7 @@ void SmoothPerturbation::advance() {
 }
 
 CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& trajectory, const CollectSetup& setup,
-                     const std::atomic<bool>* interrupted) {
+                     const std::atomic<bool>* interrupted, const LoopCheckpoints& checkpoints) {
   const PlantInfo info = plant.info();
   const Eigen::Index r = info.joints;
   const double dt = info.sample_period;
@@ -41,13 +54,37 @@ CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& tra
 
   controller.reset();
   plant.reset(setup.q_start, setup.seed);
-  plant.measure(now);
   Eigen::Index k = 0;
+  if (checkpoints.resume && has_collect_state(*checkpoints.resume)) {
+    const CheckpointReader& in = *checkpoints.resume;
+    if (in.get_int("control.collect.steps") != steps)
+      in.fail(fmt::format("written for a collection of {} periods; this run collects {}",
+                          in.get_int("control.collect.steps"), steps));
+    k = load_rows(in, "control.collect.rows", log.rows);
+    if (in.get_int("control.collect.step") != k) in.fail("damaged collection records (step and rows disagree)");
+    perturbation.load(in, "control.collect.perturbation");
+    load_plant(in, plant);
+    load_controller(in, controller);
+  }
+  plant.measure(now);  // the measurement after the last period: a function of the plant's state
+  // The carry at the start of period k: what a checkpoint written there holds.
+  const auto registration = checkpoints.checkpoints
+                                ? checkpoints.checkpoints->add([&](CheckpointWriter& out) {
+                                    out.put_int("control.collect.steps", steps);
+                                    out.put_int("control.collect.step", k);
+                                    save_rows(out, "control.collect.rows", log.rows, k);
+                                    perturbation.save(out, "control.collect.perturbation");
+                                    save_plant(out, plant);
+                                    save_controller(out, controller);
+                                  })
+                                : run::RunCheckpoints::Registration{};
   for (; k < steps; ++k) {
     if (interrupted && interrupted->load(std::memory_order_relaxed)) {
       log.interrupted = true;
+      checkpoints.write();  // exactly here: a resume continues with period k
       break;
     }
+    if ((k & 63) == 0 && checkpoints.due()) checkpoints.write();
     const double t = static_cast<double>(k) * dt;
     trajectory.at(t, x_d, x_dot_d);
     x = now.x;

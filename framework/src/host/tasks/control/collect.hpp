@@ -18,7 +18,9 @@
 #include "colearn/controller.hpp"
 #include "colearn/plant.hpp"
 #include "colearn/trajectory.hpp"
+#include "colearn/checkpoint.hpp"
 #include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/control_state.hpp"
 
 namespace colearn::host::control {
 
@@ -44,6 +46,9 @@ class SmoothPerturbation {
   /// The current value (r) and one step ahead.
   const Eigen::VectorXd& value() const { return value_; }
   void advance();
+  /// Its engine and value as records "<prefix>.engine" and "<prefix>.value", exactly.
+  void save(CheckpointWriter& out, const std::string& prefix) const;
+  void load(const CheckpointReader& in, const std::string& prefix);
 
  private:
   std::mt19937_64 engine_;
@@ -51,8 +56,16 @@ class SmoothPerturbation {
   double keep_ = 0.0, scale_ = 0.0;
 };
 
-/// Runs the collection for config.duration seconds. Allocates only before the loop.
+/// Runs the collection for config.duration seconds. Allocates only before the loop (and
+/// when it writes a checkpoint). With `checkpoints`: its carry (records "control.collect.*":
+/// the period, the rows so far, the perturbation's stream and value, the plant's and the
+/// controller's states) goes into every run checkpoint written while it runs, which it
+/// writes when due and when interrupted; a `checkpoints.resume` with those records
+/// continues from its period, bit for bit.
 CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& trajectory, const CollectSetup& setup,
-                     const std::atomic<bool>* interrupted);
+                     const std::atomic<bool>* interrupted, const LoopCheckpoints& checkpoints = {});
+
+/// Whether `in` holds a collection in progress.
+bool has_collect_state(const CheckpointReader& in);
 
 }  // namespace colearn::host::control

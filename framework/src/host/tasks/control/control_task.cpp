@@ -5,17 +5,23 @@
 // tracking CSVs and plots. docs/robot.md.
 #include "host/tasks/control/control_task.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "colearn/error.hpp"
+#include "colearn/robot_log.hpp"
 #include "host/config/node.hpp"
 #include "host/tasks/control/chattering.hpp"
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/control_state.hpp"
 #include "host/tasks/control/tracking.hpp"
 #include "host/tasks/control/trajectory.hpp"
 #include "host/run/plots/plots.hpp"
@@ -123,17 +129,84 @@ void log_start(RunContext& ctx, const ControlPlugins& control) {
                control.controller->describe());
 }
 
-/// (i) Collection into cfg.collect.log in the run folder.
+/// Where a control run stands, in every run checkpoint it writes (records "control.stage",
+/// "control.collected_rows", "control.modes_done", "control.modes"): the stage
+/// (collect, offline, tracking), the robot log's length once collected, and the tracking
+/// modes finished with what they measured. The loops add their own carry while they run
+/// (collect.hpp, tracking.hpp; the offline training: run/state/training_state.hpp).
+struct ControlProgress {
+  std::string stage = "collect";
+  Eigen::Index collected_rows = 0;
+  std::vector<std::string> modes_done;
+  nlohmann::json modes_json = nlohmann::json::object();  // summary.json's control.modes so far
+  std::map<TrackMode, double> rms_by_mode;
+
+  bool done(TrackMode mode) const {
+    return std::find(modes_done.begin(), modes_done.end(), to_string(mode)) != modes_done.end();
+  }
+
+  void save(CheckpointWriter& out) const {
+    out.put_string("control.stage", stage);
+    out.put_int("control.collected_rows", collected_rows);
+    std::string done_lines;
+    for (const std::string& mode : modes_done) done_lines += mode + '\n';
+    out.put_string("control.modes_done", done_lines);
+    // Shortest round-trip numbers: the measures read back exactly.
+    out.put_string("control.modes", modes_json.dump());
+    for (const auto& [mode, rms] : rms_by_mode) out.put_real(fmt::format("control.rms.{}", to_string(mode)), rms);
+  }
+
+  static ControlProgress load(const CheckpointReader& in) {
+    if (!in.has("control.stage")) in.fail("not the checkpoint of a control run (it has no record control.stage)");
+    ControlProgress p;
+    p.stage = in.get_string("control.stage");
+    if (p.stage != "collect" && p.stage != "offline" && p.stage != "tracking")
+      in.fail(fmt::format("unknown control stage '{}'", p.stage));
+    p.collected_rows = static_cast<Eigen::Index>(in.get_int("control.collected_rows"));
+    const std::string done_lines = in.get_string("control.modes_done");
+    for (std::size_t start = 0, end; (end = done_lines.find('\n', start)) != std::string::npos; start = end + 1)
+      p.modes_done.push_back(done_lines.substr(start, end - start));
+    try {
+      p.modes_json = nlohmann::json::parse(in.get_string("control.modes"));
+    } catch (const nlohmann::json::exception& error) {
+      in.fail(fmt::format("damaged record control.modes: {}", error.what()));
+    }
+    for (TrackMode mode : {TrackMode::Frozen, TrackMode::Online}) {
+      const std::string name = fmt::format("control.rms.{}", to_string(mode));
+      if (in.has(name)) p.rms_by_mode[mode] = in.get_real(name);
+    }
+    return p;
+  }
+};
+
+/// (i) Collection into cfg.collect.log in the run folder (continued from ctx.resume when
+/// that was written during the collection).
 CollectedLog collect_data(RunContext& ctx, Plant& plant, const ControlPlugins& control, const ControlConfig& cfg) {
   const auto started = Clock::now();
   CollectSetup collection;
   collection.q_start = control.q_start;
   collection.config = cfg.collect;
   collection.seed = ctx.seed();
-  CollectedLog log = collect(plant, *control.controller, *control.trajectory, collection, &ctx.interrupted);
+  CollectedLog log = collect(plant, *control.controller, *control.trajectory, collection, &ctx.interrupted,
+                             LoopCheckpoints{&ctx.checkpoints, ctx.resume});
   ctx.folder.write_file_atomic(cfg.collect.log, to_csv(log.columns, log.rows));
   ctx.summary.phase_timings["collect"] = {seconds_since(started), static_cast<std::uint64_t>(log.rows.rows())};
   ctx.log.info("collected {} samples ({} s) into {}", log.rows.rows(), cfg.collect.duration, cfg.collect.log);
+  return log;
+}
+
+/// A resumed run past its collection: the robot log it wrote, read back exactly.
+CollectedLog read_collected_log(RunContext& ctx, const ControlConfig& cfg, const PlantInfo& info,
+                                Eigen::Index expected_rows) {
+  CollectedLog log;
+  log.columns = robot_log::columns(static_cast<std::size_t>(info.joints));
+  const std::string path = ctx.folder.file(cfg.collect.log);
+  log.rows = read_csv_table(path, log.columns);
+  if (log.rows.rows() != expected_rows)
+    throw Error(fmt::format("{}: holds {} samples, but the checkpoint was written after collecting {}: the robot log "
+                            "was changed since; run the experiment again",
+                            path, log.rows.rows(), expected_rows));
+  ctx.log.info("collection done before the resume: {} samples read back from {}", log.rows.rows(), cfg.collect.log);
   return log;
 }
 
@@ -201,7 +274,11 @@ struct Tracking {
 bool track_mode(RunContext& ctx, const Tracking& t, TrackMode mode, nlohmann::json& modes_json,
                 std::map<TrackMode, double>& rms_by_mode) {
   const std::string name = to_string(mode);
-  if (mode == TrackMode::Online) t.learner.begin_phase("online");
+  // A checkpoint inside this mode was written after its begin_phase(); the learner's
+  // restored state carries the phase.
+  const bool continuing = ctx.resume && tracking_in_progress(*ctx.resume) == name;
+  if (continuing) ctx.log.info("{} tracking continues from the checkpoint", name);
+  if (mode == TrackMode::Online && !continuing) t.learner.begin_phase("online");
   TrackingSetup setup;
   setup.q_start = t.control.q_start;
   setup.duration = t.cfg.track.duration;
@@ -210,7 +287,7 @@ bool track_mode(RunContext& ctx, const Tracking& t, TrackMode mode, nlohmann::js
   setup.seed = ctx.seed() + 1;  // a noise stream other than the collection's
   const auto started = Clock::now();
   const TrackingRecord record = track(t.plant, *t.control.controller, *t.control.trajectory, t.learner, t.normaliser, setup,
-                                      &ctx.interrupted);
+                                      &ctx.interrupted, LoopCheckpoints{&ctx.checkpoints, ctx.resume});
   const std::string csv = fmt::format("tracking_{}.csv", name);
   ctx.folder.write_file_atomic(csv, to_csv(record.columns, record.rows));
   ctx.summary.phase_timings["tracking_" + name] = {seconds_since(started),
@@ -240,14 +317,19 @@ nlohmann::json control_summary(const Tracking& t, const RobotLogNormaliser& norm
 
 /// (iii) and (iv): every mode, frozen first (it never updates the weights, so the online
 /// mode starts from exactly the same offline weights in the same learner), then the summary.
-void track_all(RunContext& ctx, const Tracking& t, const CollectedLog& log) {
-  nlohmann::json modes_json = nlohmann::json::object();
-  std::map<TrackMode, double> rms_by_mode;
-  for (TrackMode mode : {TrackMode::Frozen, TrackMode::Online})
-    if (wants(t.cfg, mode) && !track_mode(ctx, t, mode, modes_json, rms_by_mode)) break;
+/// Each mode finished is checkpointed (a resumed run skips it; its CSV is in the folder).
+void track_all(RunContext& ctx, const Tracking& t, const CollectedLog& log, ControlProgress& progress) {
+  nlohmann::json& modes_json = progress.modes_json;
+  std::map<TrackMode, double>& rms_by_mode = progress.rms_by_mode;
+  for (TrackMode mode : {TrackMode::Frozen, TrackMode::Online}) {
+    if (!wants(t.cfg, mode) || progress.done(mode)) continue;
+    if (!track_mode(ctx, t, mode, modes_json, rms_by_mode)) break;
+    progress.modes_done.push_back(to_string(mode));
+    ctx.checkpoints.write();
+  }
   if (rms_by_mode.count(TrackMode::Frozen) && rms_by_mode.count(TrackMode::Online) && rms_by_mode[TrackMode::Frozen] > 0)
     ctx.summary.final_metrics["online_over_frozen_rms"] = rms_by_mode[TrackMode::Online] / rms_by_mode[TrackMode::Frozen];
-  ctx.summary.extra["control"] = control_summary(t, t.normaliser, log, std::move(modes_json));
+  ctx.summary.extra["control"] = control_summary(t, t.normaliser, log, modes_json);
   if (ctx.experiment.output.plots) {
     for (const std::string& problem : run::plot_metrics(ctx.folder, "offline_metrics.csv")) {
       ctx.log.warn("plots: {}", problem);
@@ -263,14 +345,32 @@ void run_control(RunContext& ctx) {
   // The reference, the control law and the start pose on x_d(0).
   const ControlPlugins control = build_control_plugins(cfg, *plant, ctx.registry, ctx.host, &ctx.summary);
   log_start(ctx, control);
-  const CollectedLog log = collect_data(ctx, *plant, control, cfg);
-  if (log.interrupted) {
-    ctx.summary.stop(RunStatus::Interrupted, "interrupted during data collection");
-    return;
+  const PlantInfo info = plant->info();
+  if (!plant->has_state()) {
+    if (ctx.checkpoints.enabled())
+      ctx.log.info("no checkpoints: plant '{}' cannot save its state, so this run cannot be resumed",
+                   plant_section(experiment).plugin);
+    ctx.checkpoints.disable(fmt::format("plant '{}' cannot save its state", plant_section(experiment).plugin));
+  }
+  // Where the run stands; a resumed run continues at the stage its checkpoint was in.
+  ControlProgress progress = ctx.resume ? ControlProgress::load(*ctx.resume) : ControlProgress{};
+  if (ctx.resume) ctx.log.info("resuming a control run at its {} stage", progress.stage);
+  const auto progress_part = ctx.checkpoints.add([&progress](CheckpointWriter& out) { progress.save(out); });
+  CollectedLog log;
+  if (progress.stage == "collect") {
+    log = collect_data(ctx, *plant, control, cfg);
+    if (log.interrupted) {
+      ctx.summary.stop(RunStatus::Interrupted, "interrupted during data collection");
+      return;
+    }
+    progress.stage = "offline";
+    progress.collected_rows = log.rows.rows();
+    ctx.checkpoints.write();
+  } else {
+    log = read_collected_log(ctx, cfg, info, progress.collected_rows);
   }
 
   // (ii) Offline training on the log, through the robot_log dataset.
-  const PlantInfo info = plant->info();
   const RobotLogNormaliser normaliser = training_normaliser(log, info.joints, cfg.collect.test_fraction);
   const PluginPtr<Dataset> dataset = offline_dataset(ctx, cfg, normaliser);
   PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
@@ -282,9 +382,13 @@ void run_control(RunContext& ctx) {
   run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
   plan.metrics_file = "offline_metrics.csv";
   plan.summary_prefix = "offline_";
-  const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
-  if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
-  track_all(ctx, Tracking{*plant, *learner, normaliser, control, cfg, info}, log);
+  if (progress.stage == "offline") {  // a run resumed at its tracking stage has trained (offline_metrics.csv)
+    const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
+    if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
+    progress.stage = "tracking";
+    ctx.checkpoints.write();
+  }
+  track_all(ctx, Tracking{*plant, *learner, normaliser, control, cfg, info}, log, progress);
 }
 
 class ControlTask final : public tasks::Task {

@@ -6,6 +6,7 @@
 
 #include "colearn/error.hpp"
 #include "colearn/resolved_rate.hpp"
+#include "host/run/state/training_state.hpp"
 #include "host/run/training/step_observer.hpp"
 
 namespace colearn::host::control {
@@ -33,9 +34,13 @@ Eigen::VectorXd inverse_kinematics(const Plant& plant, const Eigen::Vector3d& ta
                           target(0), target(1), target(2), miss));
 }
 
+std::string tracking_in_progress(const CheckpointReader& in) {
+  return in.has("control.track.mode") ? in.get_string("control.track.mode") : "";
+}
+
 TrackingRecord track(Plant& plant, Controller& controller, const Trajectory& trajectory, Learner& learner,
                      const RobotLogNormaliser& normaliser, const TrackingSetup& setup,
-                     const std::atomic<bool>* interrupted) {
+                     const std::atomic<bool>* interrupted, const LoopCheckpoints& checkpoints) {
   const PlantInfo info = plant.info();
   const Eigen::Index r = info.joints;
   const double dt = info.sample_period;
@@ -67,13 +72,42 @@ TrackingRecord track(Plant& plant, Controller& controller, const Trajectory& tra
 
   controller.reset();
   plant.reset(setup.q_start, setup.seed);
-  plant.measure(now);
-  for (Eigen::Index k = 0; k < steps; ++k) {
+  const std::string mode_name = to_string(setup.mode);
+  if (checkpoints.resume && tracking_in_progress(*checkpoints.resume) == mode_name) {
+    const CheckpointReader& in = *checkpoints.resume;
+    if (in.get_int("control.track.steps") != steps)
+      in.fail(fmt::format("written for {} tracking periods; this run tracks {}", in.get_int("control.track.steps"),
+                          steps));
+    record.steps_done = load_rows(in, "control.track.rows", record.rows);
+    if (in.get_int("control.track.step") != record.steps_done)
+      in.fail("damaged tracking records (step and rows disagree)");
+    in.get_matrix("control.track.diagnostics", diagnostics);
+    run::load_certificates(in, "control.track", observer.records());
+    load_plant(in, plant);
+    load_controller(in, controller);
+  }
+  plant.measure(now);  // the measurement after the last period: a function of the plant's state
+  // The carry at the start of period steps_done: what a checkpoint written there holds.
+  const auto registration = checkpoints.checkpoints
+                                ? checkpoints.checkpoints->add([&](CheckpointWriter& out) {
+                                    out.put_string("control.track.mode", mode_name);
+                                    out.put_int("control.track.steps", steps);
+                                    out.put_int("control.track.step", record.steps_done);
+                                    save_rows(out, "control.track.rows", record.rows, record.steps_done);
+                                    out.put_matrix("control.track.diagnostics", diagnostics);
+                                    run::save_certificates(out, "control.track", observer.records());
+                                    save_plant(out, plant);
+                                    save_controller(out, controller);
+                                  })
+                                : run::RunCheckpoints::Registration{};
+  for (Eigen::Index k = record.steps_done; k < steps; ++k) {
     if (observer.interrupt_requested()) {
       record.interrupted = true;
       record.message = fmt::format("interrupted at tracking step {} of {}", k, steps);
+      checkpoints.write();  // exactly here: a resume continues with period k
       break;
     }
+    if ((k & 63) == 0 && checkpoints.due()) checkpoints.write();
     const double t = static_cast<double>(k) * dt;
     trajectory.at(t, x_d, x_dot_d);
     x = now.x;

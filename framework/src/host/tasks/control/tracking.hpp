@@ -15,6 +15,7 @@
 #include "colearn/robot_log.hpp"
 #include "colearn/trajectory.hpp"
 #include "host/tasks/control/control_config.hpp"
+#include "host/tasks/control/control_state.hpp"
 #include "host/run/files/metrics_table.hpp"
 
 namespace colearn::host::control {
@@ -51,10 +52,19 @@ struct TrackingSetup {
 /// normalised q_k, target = measured x_dot over the period, regressor = the learning
 /// signal (commanded or measured q_dot), control_error = the controller's feedback error
 /// (eq. 47: eps = (x_dot - x_dot_d) + a (x_k - x_d(t_k)) for resolved_rate). The caller has
-/// called begin_phase("online") for the online mode. Allocates only before the loop.
+/// called begin_phase("online") for the online mode. Allocates only before the loop (and
+/// when it writes a checkpoint). With `checkpoints`: its carry (records "control.track.*":
+/// the mode, the period, the rows so far, the last diagnostics, the certificate records,
+/// the plant's and the controller's states; the learner is the run's own part) goes into
+/// every run checkpoint written while it runs, which it writes when due and when
+/// interrupted; a `checkpoints.resume` with those records for this mode continues from
+/// its period, bit for bit.
 TrackingRecord track(Plant& plant, Controller& controller, const Trajectory& trajectory, Learner& learner,
                      const RobotLogNormaliser& normaliser, const TrackingSetup& setup,
-                     const std::atomic<bool>* interrupted);
+                     const std::atomic<bool>* interrupted, const LoopCheckpoints& checkpoints = {});
+
+/// The mode of the tracking loop `in` holds in progress ("" if none).
+std::string tracking_in_progress(const CheckpointReader& in);
 
 /// The record as CSV (shortest round-trip numbers).
 std::string to_csv(const std::vector<std::string>& columns, const Eigen::Ref<const Eigen::MatrixXd>& rows);
