@@ -325,7 +325,7 @@ void track_all(RunContext& ctx, const Tracking& t, const CollectedLog& log, Cont
     if (!wants(t.cfg, mode) || progress.done(mode)) continue;
     if (!track_mode(ctx, t, mode, modes_json, rms_by_mode)) break;
     progress.modes_done.push_back(to_string(mode));
-    ctx.checkpoints.write();
+    ctx.checkpoints.epoch_end();  // as at an epoch end: fsync only when due
   }
   if (rms_by_mode.count(TrackMode::Frozen) && rms_by_mode.count(TrackMode::Online) && rms_by_mode[TrackMode::Frozen] > 0)
     ctx.summary.final_metrics["online_over_frozen_rms"] = rms_by_mode[TrackMode::Online] / rms_by_mode[TrackMode::Frozen];
@@ -365,7 +365,7 @@ void run_control(RunContext& ctx) {
     }
     progress.stage = "offline";
     progress.collected_rows = log.rows.rows();
-    ctx.checkpoints.write();
+    ctx.checkpoints.epoch_end();  // a stage end, as an epoch end (fsync only when due)
   } else {
     log = read_collected_log(ctx, cfg, info, progress.collected_rows);
   }
@@ -386,7 +386,7 @@ void run_control(RunContext& ctx) {
     const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
     if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
     progress.stage = "tracking";
-    ctx.checkpoints.write();
+    ctx.checkpoints.epoch_end();  // a stage end, as an epoch end (fsync only when due)
   }
   track_all(ctx, Tracking{*plant, *learner, normaliser, control, cfg, info}, log, progress);
 }
