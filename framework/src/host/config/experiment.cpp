@@ -576,6 +576,44 @@ std::optional<std::vector<std::string>> sweep_values(const std::string& value) {
   return parts;
 }
 
+namespace {
+/// Whether `key` names a config group: a folder of that name in one of the conf folders.
+bool is_group(const Composer& composer, const std::string& key) {
+  std::error_code ec;
+  for (const fs::path& dir : composer.conf_dirs)
+    if (fs::is_directory(dir / key, ec)) return true;
+  return false;
+}
+}  // namespace
+
+Node apply_overrides(Node root, const std::string& origin_file, const std::vector<std::string>& overrides,
+                     int first_override_index) {
+  if (overrides.size() > limits::kMaxOverrides)
+    throw LocatedError(SourceLocation{kCommandLine, first_override_index, 0},
+                       fmt::format("{} overrides; at most {} are accepted (docs/limits.md)", overrides.size(),
+                                   limits::kMaxOverrides));
+  Composer composer;
+  composer.top_dir = fs::path(origin_file).parent_path();
+  composer.conf_dirs = conf_search_dirs(composer.top_dir.empty() ? fs::path(".") : composer.top_dir);
+  for (std::size_t i = 0; i < overrides.size(); ++i) {
+    const SourceLocation where{kCommandLine, first_override_index + static_cast<int>(i), 0};
+    const Override over = parse_override(overrides[i], where);
+    if (over.has_value && sweep_values(over.value))
+      throw LocatedError(where, fmt::format("'{}' gives several values; one value here (quote a value that holds a "
+                                            "comma)",
+                                            limits::excerpt(over.text)));
+    const bool group = over.key.find('.') == std::string::npos && over.op != Override::Op::Delete &&
+                       is_group(composer, over.key);
+    if (group && over.op == Override::Op::Add && root.find(over.key))
+      throw LocatedError(where, fmt::format("cannot add group '{}': it is already set; use {}={}", over.key,
+                                            over.key, limits::excerpt(over.value)));
+    if (group) root.set(over.key, composer.compose_file(composer.find_group_file(over.key, over.value, where), where),
+                        where);
+    else apply_key_override(root, over);
+  }
+  return root;
+}
+
 Node compose(const std::string& path, const std::vector<std::string>& overrides) {
   return compose(path, overrides, ComposeOptions{});
 }
@@ -978,6 +1016,11 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
     const Node& list = *top.get("plugin_path");
     const std::vector<std::string>& folders = keys.get_string_list("plugin_path");
     for (std::size_t i = 0; i < folders.size(); ++i) exp.plugin_path.push_back(resolve_path(folders[i], list.items[i].where));
+  }
+
+  if (top.given("init_from") && !keys.get_string("init_from").empty()) {
+    exp.init_from_where = top.get("init_from")->where;
+    exp.init_from = resolve_path(keys.get_string("init_from"), exp.init_from_where);
   }
 
   if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", PluginKind::Dataset);

@@ -87,6 +87,10 @@ struct Experiment {
   std::string task = "supervised";  // a registered task (host/tasks/registry.cpp)
   std::string data_dir;             // resolved: YAML data_dir, else $COLEARN_DATA_DIR, else <source>/data
   std::vector<std::string> plugin_path;  // extra plugin folders (YAML plugin_path), searched first
+  /// `init_from:` a run folder or a model.ckpt file (absolute), "" when not given: the
+  /// learner starts from that trained state instead of its seeded initialisation.
+  std::string init_from;
+  SourceLocation init_from_where;  // of the value, for the located errors
   PluginChoice dataset;
   PluginChoice learner;
   /// The task's plugin sections, by section name (TaskSchema::plugin_sections), each present.
@@ -128,6 +132,14 @@ Node compose(const std::string& path, const std::vector<std::string>& overrides,
 /// Same, with override i located as "<command line>:<first_override_index + i>" (the CLI
 /// passes the argv index of the first override; the two-argument form counts from 1).
 Node compose(const std::string& path, const std::vector<std::string>& overrides, int first_override_index);
+
+/// The overrides applied to an already composed tree (a run's resolved config, for
+/// `colearn eval`), as compose() applies them: GROUP=OPTION (a key naming a folder of the
+/// conf folders of `origin_file`, the experiment the tree was composed from) replaces the
+/// section by that option's file; other overrides set, add or delete keys. Override i is
+/// located as "<command line>:<first_override_index + i>". One value per override.
+Node apply_overrides(Node root, const std::string& origin_file, const std::vector<std::string>& overrides,
+                     int first_override_index);
 
 /// Strict validation of the host's own keys (unknown keys, types, ranges), each error a
 /// LocatedError. `tasks`: the tasks there are (tasks::schemas()); the experiment's task

@@ -13,7 +13,10 @@ const HostSection& top_schema() {
        ParamSpec::string("data_dir", "",
                          "where datasets find their files (relative: to this file); default $COLEARN_DATA_DIR, "
                          "else <source>/data"),
-       ParamSpec::string_list("plugin_path", {}, "folders searched for plugins before the default path")},
+       ParamSpec::string_list("plugin_path", {}, "folders searched for plugins before the default path"),
+       ParamSpec::string("init_from", "",
+                         "start the learner from a finished run's trained model: its run folder (its model.ckpt) "
+                         "or a model.ckpt file (relative: to this file); \"\": the seeded initialisation")},
       {"defaults", "dataset", "learner", "schedule", "evaluation", "output", "sweep"}};
   return section;
 }

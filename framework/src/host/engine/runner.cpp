@@ -177,6 +177,7 @@ RunResult run_in_folder(const config::Experiment& experiment, const PluginRegist
     if (!resume)  // a resumed run's config.yaml is the one it started with
       ctx.folder.write_file_atomic("config.yaml", config::to_yaml(config::with_plugin_defaults(experiment, registry)));
     records.config = manifest_config_text(experiment, registry);
+    ctx.config_text = records.config;
     records.experiment_file = absolute_folder(experiment.file);
     const auto run_part = ctx.checkpoints.add([&](CheckpointWriter& out) {
       out.put_string("run.task", experiment.task);

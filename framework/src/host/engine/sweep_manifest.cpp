@@ -43,6 +43,8 @@ std::string manifest_config_text(const config::Experiment& experiment, const Plu
   // Paths the host resolved against the file that wrote them: absolute, so the text means
   // the same wherever it is read from.
   if (config::Node* data_dir = root.find("data_dir")) *data_dir = scalar(experiment.data_dir);
+  if (config::Node* init_from = root.find("init_from"); init_from && !experiment.init_from.empty())
+    *init_from = scalar(experiment.init_from);
   if (config::Node* plugin_path = root.find("plugin_path"); plugin_path && plugin_path->is_sequence())
     for (std::size_t i = 0; i < plugin_path->items.size() && i < experiment.plugin_path.size(); ++i)
       plugin_path->items[i] = scalar(experiment.plugin_path[i]);

@@ -102,6 +102,9 @@ struct RunContext {
   RunCheckpoints checkpoints;
   /// The checkpoint a resumed run continues from (colearn resume); nullptr for a new run.
   const CheckpointReader* resume = nullptr;
+  /// The resolved config with paths absolute (what the run checkpoint and model.ckpt keep
+  /// to run or evaluate the experiment again), set by the runner.
+  std::string config_text;
 
   std::uint64_t seed() const { return experiment.seed; }
   bool interrupt_requested() const { return interrupted.load(std::memory_order_relaxed); }

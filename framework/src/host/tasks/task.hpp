@@ -67,6 +67,13 @@ class Task {
 /// Returns the learner built, or nullptr when an earlier sweep point built the same.
 PluginPtr<Learner> validate_learner(const config::Experiment& experiment, ValidationContext& context);
 
+/// `init_from:` of the experiment, if set: the model file exists and is readable, was
+/// trained by the experiment's learner plugin for `shape` (when given: the control task
+/// knows its shape only once it has collected data), and the learner, built and set up,
+/// loads its weights (another hidden size or precision is refused naming both sides).
+/// Every failure a config::LocatedError at the init_from key.
+void validate_init_from(const config::Experiment& experiment, ValidationContext& context, const ProblemShape* shape);
+
 /// The YAML text of a plugin section (plugin and params), a ValidationContext key.
 std::string section_text(const config::PluginChoice& choice);
 

@@ -136,6 +136,7 @@ TrainingPlan TrainingPlan::from_experiment(const config::Experiment& experiment)
   plan.train_metrics = experiment.evaluation.train_metrics;
   plan.evaluate_every = std::max(1, experiment.evaluation.every_epochs);
   plan.seed = experiment.seed;
+  plan.evaluate_start = !experiment.init_from.empty();
   return plan;
 }
 
@@ -200,6 +201,11 @@ class SupervisedTraining {
     at_.epoch_train_seconds = seconds_before_ + seconds_since(epoch_start_);
     ctx_.checkpoints.write();
   }
+  /// The evaluation of one row: train split (if wanted), test split (if any).
+  void evaluate_row(const config::Phase& phase, int phase_epoch, std::vector<MetricsTable::Cell>& row,
+                    EpochStop& stop);
+  /// plan_.evaluate_start: the row of the learner as it starts (not again when resumed).
+  void evaluate_start();
   void evaluate(Split split, std::size_t count, bool accuracy_wanted, std::size_t acc_first, std::size_t mse_first,
                 const config::Phase& phase, int phase_epoch, std::vector<MetricsTable::Cell>& row, EpochStop& stop);
   std::string where(const config::Phase& phase, int phase_epoch) const {
@@ -249,6 +255,7 @@ TrainingOutcome SupervisedTraining::run() {
     total_steps += n_train_ * static_cast<std::size_t>(std::max(0, phase.epochs));
   ctx_.progress.start("", total_steps, "samples");
   const auto run_start = Clock::now();
+  evaluate_start();
   const TrainingPosition resumed_at = at_;
   for (std::size_t p = resumed_at.phase_index; p < plan_.phases.size(); ++p) {
     if (outcome_.status != RunStatus::Completed) break;
@@ -332,6 +339,42 @@ void SupervisedTraining::evaluate(Split split, std::size_t count, bool accuracy_
                                               to_string(split), where(phase, phase_epoch), bad));
 }
 
+void SupervisedTraining::evaluate_row(const config::Phase& phase, int phase_epoch,
+                                      std::vector<MetricsTable::Cell>& row, EpochStop& stop) {
+  if (layout_.has_train)
+    evaluate(Split::Train, n_train_, layout_.has_accuracy, layout_.train_acc, layout_.train_mse, phase, phase_epoch,
+             row, stop);
+  if (layout_.has_test)
+    evaluate(Split::Test, n_test_, layout_.has_accuracy, layout_.test_acc, layout_.test_mse, phase, phase_epoch, row,
+             stop);
+}
+
+void SupervisedTraining::evaluate_start() {
+  if (!plan_.evaluate_start || outcome_.metrics.size() > 0 || at_.epoch > 0) return;
+  static const config::Phase start{"init_from", 0, {}};
+  std::vector<MetricsTable::Cell> row(layout_.columns.size(), std::numeric_limits<double>::quiet_NaN());
+  row[0] = start.phase;
+  row[1] = 0.0;
+  row[2] = 0.0;
+  row[3] = 0.0;
+  EpochStop stop;
+  const auto started = Clock::now();
+  evaluate_row(start, 0, row, stop);
+  row[layout_.timing] = seconds_since(started);
+  row[layout_.timing + 1] = 0.0;
+  outcome_.metrics.append(std::move(row));
+  outcome_.metrics.write(ctx_.folder, plan_.metrics_file);
+  ctx_.log.info(epoch_line(start, 0, 0, outcome_.metrics, layout_, seconds_since(started), 0.0));
+  if (stop.status == RunStatus::Completed) {
+    at_.last_evaluated_row = static_cast<std::int64_t>(outcome_.metrics.size()) - 1;
+    return;
+  }
+  outcome_.status = stop.status;
+  outcome_.message = stop.why;
+  ctx_.log.warn(stop.why);
+  ctx_.summary.stop(stop.status, stop.why);
+}
+
 EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_epoch, bool mid_epoch) {
   if (!mid_epoch) {
     ++at_.epoch;
@@ -365,12 +408,7 @@ EpochStop SupervisedTraining::run_epoch(const config::Phase& phase, int phase_ep
     learner_.end_epoch();
     if (at_.epoch % plan_.evaluate_every == 0 || phase_epoch == phase.epochs) {
       evaluated = true;
-      if (layout_.has_train)
-        evaluate(Split::Train, n_train_, layout_.has_accuracy, layout_.train_acc, layout_.train_mse, phase,
-                 phase_epoch, row, stop);
-      if (layout_.has_test)
-        evaluate(Split::Test, n_test_, layout_.has_accuracy, layout_.test_acc, layout_.test_mse, phase, phase_epoch,
-                 row, stop);
+      evaluate_row(phase, phase_epoch, row, stop);
     }
   }
   for (std::size_t i = 0; i < specs_.size(); ++i) row[layout_.diagnostics + i] = folded_.value(i);

@@ -34,6 +34,10 @@ struct TrainingPlan {
   /// Prefix for summary keys ("" for the main run; "offline_" for a control task's
   /// offline training so its finals do not clash with the tracking results).
   std::string summary_prefix;
+  /// Evaluate the learner as it starts, before the first epoch, into a row of phase
+  /// "init_from" (epoch 0): set when the learner starts from a trained model (init_from:).
+  /// With no training epochs this row holds the run's finals.
+  bool evaluate_start = false;
 
   /// The plan of an experiment's `schedule:` and `evaluation:` sections.
   static TrainingPlan from_experiment(const config::Experiment& experiment);

@@ -22,6 +22,7 @@
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/plots/metric_plots.hpp"
 #include "host/run/training/step_observer.hpp"
+#include "host/run/state/model_file.hpp"
 #include "host/run/state/run_checkpoint.hpp"
 #include "host/run/training/training_loop.hpp"
 
@@ -278,12 +279,15 @@ void run_control(RunContext& ctx) {
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
   learner->setup(shape, ctx.seed());
+  if (const std::string from = run::init_learner_from(experiment, *learner, shape); !from.empty())
+    ctx.log.info("learner weights initialised from {}; then the schedule's offline training", from);
   const auto learner_state = run::checkpoint_learner(ctx, *learner, experiment.learner.plugin);
   run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
   plan.metrics_file = "offline_metrics.csv";
   plan.summary_prefix = "offline_";
   const run::TrainingOutcome outcome = run::train_supervised(ctx, *learner, *dataset, plan);
   if (outcome.status != RunStatus::Completed) return;  // diverged or interrupted: summary.stop() was called
+  run::write_model_file(ctx, *learner, shape);  // the offline model, before online tracking changes it
   track_all(ctx, Tracking{*plant, *learner, normaliser, control, cfg, info}, log);
 }
 
@@ -306,6 +310,9 @@ void ControlTask::validate(const config::Experiment& experiment, tasks::Validati
     run::resolve_plugin(experiment.dataset, PluginKind::Dataset, context.registry, context.host);
   context.registry.require(PluginKind::Dataset, "robot_log");
   PluginPtr<Learner> learner = tasks::validate_learner(experiment, context);
+  if (!experiment.init_from.empty() &&
+      context.first_time("init_from\n" + experiment.init_from + tasks::section_text(experiment.learner)))
+    tasks::validate_init_from(experiment, context, nullptr);  // the shape is checked once data is collected
   const config::PluginChoice& plant_choice = plant_section(experiment);
   const run::ResolvedPlugin plant = run::resolve_plugin(plant_choice, PluginKind::Plant, context.registry, context.host);
   const std::string control_text = config::to_yaml(control_section(experiment));
