@@ -1,4 +1,4 @@
-// colearn: the command line. Subcommands run, validate, plugins, report, kinematics, help;
+// colearn: the command line. Subcommands run, eval, validate, plugins, report, kinematics, help;
 // see `colearn help`, `colearn VERB --help` and docs/experiments.md ("Command line").
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +17,7 @@
 #include "host/plugin/registry.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/report/report.hpp"
+#include "host/engine/eval.hpp"
 #include "host/engine/resume.hpp"
 #include "host/engine/runner.hpp"
 #include "host/engine/sweep.hpp"
@@ -84,6 +85,19 @@ const Verb kVerbs[] = {
   run that completed, diverged, is still running, or has no checkpoint.
   -q, --quiet     no log echo and no progress line on stderr
   exit: as for run (0 completed, 130 interrupted again, 75 preempted again).
+)"},
+    {"eval", "RUN_FOLDER [KEY=VALUE ...]", "Evaluates a finished run's trained model (its model.ckpt) on a dataset.",
+     R"(  Loads the model RUN_FOLDER/model.ckpt (written when a run's training completes) and the
+  run's resolved config, applies the overrides, and evaluates the model on the dataset by
+  the code the run evaluated it with: on the run's own data and limits, the numbers are
+  the run's final test (and train) metrics bit for bit. Writes config.yaml, metrics.csv and
+  summary.json into a new folder RUN_FOLDER/eval/<YYYYmmdd-HHMMSS>/, prints each metric as
+  NAME=VALUE and the folder as the last line.
+  overrides (as for run): dataset.params.limit_test=1000, schedule.limit_test=500,
+    evaluation.train_metrics=false, or GROUP=OPTION for another option of the experiment's
+    config groups, e.g. dataset=fashion_mnist (the model must fit its sizes).
+  exit: 0 evaluated, 2 no model.ckpt in RUN_FOLDER, a bad override, a dataset the model
+        does not fit, or another learner (with the error as FILE:LINE:COL where it has one).
 )"},
     {"validate", "FILE [KEY=VALUE ...] [-m]", "Checks an experiment without running it.",
      R"(  Composes and checks FILE and its overrides (as for run), then makes every check the
@@ -262,6 +276,18 @@ int command_resume(const std::vector<std::string>& args) {
   return run::resume_run(folder, options);
 }
 
+int command_eval(const std::vector<std::string>& args) {
+  std::string folder;
+  std::vector<std::string> overrides;
+  for (const std::string& a : args) {
+    if (is_flag(a)) throw UsageError(fmt::format("eval: unknown option '{}'", a));
+    if (folder.empty()) folder = a;
+    else overrides.push_back(a);
+  }
+  if (folder.empty()) throw UsageError("eval: expected a RUN_FOLDER");
+  return run::eval_run(folder, overrides);
+}
+
 int command_plugins(const std::vector<std::string>& args) {
   bool json = false;
   for (const std::string& a : args) {
@@ -364,6 +390,7 @@ int dispatch(const std::vector<std::string>& argv) {
   if (command == "sweep") return command_sweep(args);
   if (command == "resume") return command_resume(args);
   if (command == "validate") return command_validate(args);
+  if (command == "eval") return command_eval(args);
   if (command == "plugins") return command_plugins(args);
   if (command == "keys") return command_keys(args);
   if (command == "report") return command_report(args);
