@@ -413,7 +413,7 @@ TEST_CASE("help, --version, usage errors and report errors", "[cli]") {
   CHECK(help.exit_code == 0);
   for (const char* c : {"run FILE", "validate FILE", "plugins", "report PATH"}) CHECK_THAT(help.out, Catch::Contains(c));
   // Every verb explains itself.
-  for (const std::string verb : {"run", "validate", "plugins", "report", "kinematics", "sweep"}) {
+  for (const std::string verb : {"run", "validate", "plugins", "report", "kinematics", "sweep", "eval"}) {
     INFO(verb);
     const Result own = colearn_cli(tmp, {verb, "--help"});
     CHECK(own.exit_code == 0);

@@ -186,3 +186,40 @@ TEST_CASE("init_from refuses another learner, another hidden size, a missing fol
     CHECK_THAT(r.err, Contains("no such run folder or model file"));
   }
 }
+
+TEST_CASE("control: init_from a run with no offline epochs tracks as that run did, bit for bit", "[reuse]") {
+  colearn::test::TempDir tmp;
+  const std::string experiment = (fs::path(COLEARN_TEST_SOURCE_DIR) / "experiments/robot/offline_vs_online.yaml").string();
+  const std::vector<std::string> small = {"control.collect.duration=1.5", "control.track.duration=1.0",
+                                          "output.plots=false", "--out", tmp.file("runs"), "--quiet"};
+  const auto run = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"run", experiment};
+    args.insert(args.end(), small.begin(), small.end());
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliRun r = run_colearn(args, {tmp.path(), {}});
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return fs::path(r.last_line());
+  };
+  const fs::path source = run({"schedule.phases=[{phase: pretrain, epochs: 2}, {phase: finetune, epochs: 1}]"});
+  REQUIRE(fs::exists(source / "model.ckpt"));
+  const fs::path reused = run({"init_from=" + source.string(),
+                               "schedule.phases=[{phase: pretrain, epochs: 0}, {phase: finetune, epochs: 0}]"});
+  for (const char* file : {"robot_log.csv", "tracking_frozen.csv", "tracking_online.csv"}) {
+    INFO(file);
+    CHECK(slurp(reused / file) == slurp(source / file));
+  }
+  const nlohmann::json a = summary_of(source)["final"], b = summary_of(reused)["final"];
+  for (const char* name : {"frozen_rms_error", "online_rms_error", "online_chatter_hf", "offline_test_mse_sub3"}) {
+    INFO(name);
+    CHECK(a[name].get<double>() == b[name].get<double>());
+  }
+  CHECK(b["offline_epochs_completed"] == 0);
+  // Another hidden size is refused at the key before anything runs.
+  const CliRun refused = run_colearn({"validate", experiment, "init_from=" + source.string(),
+                                      "learner.params.hidden=[12, 24, 12]"},
+                                     {tmp.path(), {}});
+  CHECK(refused.exit_code == 2);
+  CHECK_THAT(refused.err, Contains("<command line>:1: init_from:") && Contains("hidden 12-24-24") &&
+                              Contains("hidden 12-24-12"));
+}
