@@ -79,7 +79,7 @@ void require_same_metrics(const nlohmann::json& finals, const nlohmann::json& me
 
 }  // namespace
 
-TEST_CASE("a finished run keeps model.ckpt; colearn eval gives its final metrics bit for bit", "[reuse]") {
+TEST_CASE("a finished run keeps model.ckpt and colearn eval gives its final metrics bit for bit", "[reuse]") {
   const Reuse w;
   const fs::path run = w.run();
   CHECK(fs::exists(run / "model.ckpt"));
@@ -143,7 +143,7 @@ TEST_CASE("init_from a run with no training epochs gives that run's test metrics
   }
 }
 
-TEST_CASE("init_from refuses another learner, another hidden size, a missing folder, at the key", "[reuse]") {
+TEST_CASE("init_from refuses another learner or hidden size and a missing folder at the key", "[reuse]") {
   const Reuse w;
   const fs::path source = w.run();
   const std::string from = "init_from=" + source.string();
@@ -187,7 +187,7 @@ TEST_CASE("init_from refuses another learner, another hidden size, a missing fol
   }
 }
 
-TEST_CASE("control: init_from a run with no offline epochs tracks as that run did, bit for bit", "[reuse]") {
+TEST_CASE("control: init_from a run with no offline epochs tracks as that run did bit for bit", "[reuse]") {
   colearn::test::TempDir tmp;
   const std::string experiment = (fs::path(COLEARN_TEST_SOURCE_DIR) / "experiments/robot/offline_vs_online.yaml").string();
   const std::vector<std::string> small = {"control.collect.duration=1.5", "control.track.duration=1.0",
