@@ -21,6 +21,17 @@ if(COLEARN_NATIVE)
   add_compile_options(-march=native)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# libFuzzer targets (tests/fuzz, docs/fuzzing.md): clang only. Everything is compiled with
+# coverage instrumentation so that the fuzzers see the edges of the host and the plugins
+# they drive; combine with -fsanitize=address,undefined in CMAKE_CXX_FLAGS (scripts/sanitize.sh).
+option(COLEARN_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+if(COLEARN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "COLEARN_FUZZ=ON needs clang (libFuzzer); this build uses ${CMAKE_CXX_COMPILER_ID}. "
+                        "Configure with -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14.")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 # GCC 12 reports false maybe-uninitialized warnings inside its AVX-512 headers when
 # Eigen's vectorised exp/tanh/min/max are inlined with -march=native.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")

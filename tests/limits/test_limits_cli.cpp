@@ -17,6 +17,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "synthetic_idx.hpp"
 #include "test_plugins.hpp"
 
 extern char** environ;
@@ -172,4 +173,52 @@ TEST_CASE("validate: names longer than the file system allows are located errors
   const Outcome e2 = run_colearn(tmp, {"validate", kDefault, "dataset=" + long_name});
   check_refused(e2, "<command line>:1: cannot use the file");
   CHECK_THAT(e2.err, Catch::Contains("File name too long"));
+}
+
+// The memory a configuration would need (docs/limits.md): refused by the learner's own
+// estimate (colearn::MemoryEstimate) before anything is built. Before, validate accepted
+// hidden: [2000000000] and run ended in std::bad_alloc. The estimates are checked against
+// this machine's memory; the sizes below are far from any machine's (or, for the run case,
+// from the 24 GiB of the CI machine).
+TEST_CASE("validate: a learner larger than memory is refused by its estimate, naming the key", "[limits][cli][memory]") {
+  colearn::test::TempDir tmp;
+  const Outcome collaborative = run_colearn(tmp, {"validate", kDefault, "learner.params.hidden=[2000000000]"});
+  check_refused(collaborative, "<command line>:1: learner.params.hidden: the collaborative learner would need at least ");
+  CHECK_THAT(collaborative.err, Catch::Contains("GiB of memory for the weights and buffers of 1 hidden layer (a lower bound") &&
+                                    Catch::Contains("more than this machine has"));
+  const std::string sgd = std::string(COLEARN_TEST_SOURCE_DIR) + "/experiments/mnist_sgd.yaml";
+  const std::string file = tmp.write("big.yaml", "defaults: [" + sgd + "]\nlearner:\n  params:\n    hidden: [100000, 2000000000]\n");
+  const Outcome from_file = run_colearn(tmp, {"validate", file});
+  check_refused(from_file, file + ":4:13: learner.params.hidden: the sgd learner would need at least ");
+  // The sum of layers that each fit is what counts.
+  const Outcome layers = run_colearn(tmp, {"validate", sgd, "learner.params.hidden=[" + repeated("60000", 40, ",") + "]"});
+  check_refused(layers, "<command line>:1: learner.params.hidden: the sgd learner would need at least ");
+  // What fits is accepted.
+  CHECK(run_colearn(tmp, {"validate", sgd, "learner.params.hidden=[1000, 1000]"}).exit_code == 0);
+}
+
+TEST_CASE("run: a learner too large for memory writes no run folder", "[limits][cli][memory]") {
+  colearn::test::TempDir tmp;
+  const std::string out = tmp.file("runs");
+  const Outcome outcome = run_colearn(tmp, {"run", kDefault, "learner.params.hidden=[2000000000]", "--out", out});
+  check_refused(outcome, "<command line>:1: learner.params.hidden: ");
+  CHECK_FALSE(std::filesystem::exists(out));
+}
+
+TEST_CASE("run: the estimate with the data's sizes is checked before setup allocates", "[limits][cli][memory]") {
+  colearn::test::TempDir tmp;
+  colearn::test::write_synthetic_mnist(tmp.path() / "data" / "mnist", 60, 20);
+  // 300 million hidden units: about 8 GiB before the data's sizes are known, so validate
+  // passes (on a 24 GiB machine); with the 64 inputs of the 8 x 8 data about 88 GiB,
+  // refused before setup().
+  ::setenv("COLEARN_DATA_DIR", (tmp.path() / "data").c_str(), 1);
+  const Outcome outcome = run_colearn(tmp, {"run", std::string(COLEARN_TEST_SOURCE_DIR) + "/experiments/mnist_sgd.yaml",
+                                            "learner.params.hidden=[300000000]", "--out", tmp.file("runs"), "--quiet"});
+  ::unsetenv("COLEARN_DATA_DIR");
+  INFO("stderr: " << outcome.err);
+  CHECK(outcome.exit_code == 2);
+  CHECK(outcome.max_rss_kib < kMaxRssKiB);
+  CHECK_THAT(outcome.err, Catch::Contains("learner.params.hidden: the sgd learner would need ") &&
+                              Catch::Contains("with input 64 and output 10") && !Catch::Contains("at least") &&
+                              !Catch::Contains("internal error"));
 }

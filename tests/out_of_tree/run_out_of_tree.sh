@@ -1,17 +1,20 @@
 #!/usr/bin/env bash
-# usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR [CXX CXX_FLAGS EXE_LDFLAGS MODULE_LDFLAGS]
+# usage: run_out_of_tree.sh BUILD_DIR THIS_DIR CMAKE SOURCE_DIR [CXX CXX_FLAGS EXE_LDFLAGS MODULE_LDFLAGS [foreign]]
 # Installs BUILD_DIR to a scratch prefix, builds example_plugin/ against the installed
 # package (with colearn's compiler and flags), and checks the installed colearn against
 # it. Every step says what it checks; the first failure stops the script with a message
 # and exit status 1.
+# With "foreign", CXX is another compiler family than colearn's (clang++ for a GCC build):
+# the example must still compile (the SDK target carries C++17; clang 14 defaults to C++14)
+# and pass its own test, and colearn must refuse the plugin by its ABI tag, saying why.
 set -euo pipefail
-build=$1 here=$2 cmake=$3 source=$4
+build=$1 here=$2 cmake=$3 source=$4 mode=${9:-same}
 compiler_args=()
 [[ -n ${5:-} ]] && compiler_args+=("-DCMAKE_CXX_COMPILER=$5")
 [[ -n ${6:-} ]] && compiler_args+=("-DCMAKE_CXX_FLAGS=$6")
 [[ -n ${7:-} ]] && compiler_args+=("-DCMAKE_EXE_LINKER_FLAGS=$7")
 [[ -n ${8:-} ]] && compiler_args+=("-DCMAKE_MODULE_LINKER_FLAGS=$8")
-work=$build/tests/out_of_tree_work
+work=$build/tests/out_of_tree_work_$mode
 prefix=$work/prefix
 rm -rf "$work"
 mkdir -p "$work"
@@ -61,13 +64,26 @@ step "building $here/example_plugin against the installed package"
   > "$work/example-configure.log" 2>&1 || { cat "$work/example-configure.log"; fail "configuring the example"; }
 grep -q "^colearn_DIR:PATH=$prefix/lib/cmake/colearn$" "$work/example/CMakeCache.txt" ||
   fail "find_package(colearn) did not use the installed package: $(grep colearn_DIR "$work/example/CMakeCache.txt")"
-if grep -q "ABI tag mismatch" "$work/example-configure.log"; then
+if [[ $mode == same ]] && grep -q "ABI tag mismatch" "$work/example-configure.log"; then
   fail "configuring with the same compiler warned of an ABI mismatch:"$'\n'"$(cat "$work/example-configure.log")"
+fi
+if [[ $mode == foreign ]] && ! grep -q "ABI tag mismatch" "$work/example-configure.log"; then
+  fail "configuring with another compiler ($5) did not warn of the ABI mismatch:"$'\n'"$(cat "$work/example-configure.log")"
 fi
 "$cmake" --build "$work/example" -j2 > "$work/example-build.log" 2>&1 || { cat "$work/example-build.log"; fail "building the example"; }
 softsign=$work/example/libcolearn_activation_softsign.so
 [[ -f $softsign ]] || fail "the example did not produce $softsign"
 "$work/example/test_softsign" || fail "the example's own test"
+
+if [[ $mode == foreign ]]; then
+  step "checking the installed colearn refuses the $5 build of softsign by its ABI tag"
+  listing=$(COLEARN_PLUGIN_PATH=$work/example "$colearn" plugins) || fail "colearn plugins exited with $?"
+  if grep -q "^activation softsign" <<< "$listing"; then fail "softsign built by $5 was accepted:"$'\n'"$listing"; fi
+  grep -qF "$softsign (activation plugin 'softsign') was built with compiler/ABI" <<< "$listing" ||
+    fail "softsign built by $5 is not refused by its ABI tag:"$'\n'"$listing"
+  step "ok"
+  exit 0
+fi
 
 step "checking the installed colearn finds softsign through COLEARN_PLUGIN_PATH"
 listing=$(COLEARN_PLUGIN_PATH=$work/example "$colearn" plugins) || fail "colearn plugins exited with $?"

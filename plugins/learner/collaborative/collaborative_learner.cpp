@@ -2,6 +2,7 @@
 // phases and diagnostics, and forwards every step to the engine (engine.hpp).
 #include "collaborative_learner.hpp"
 
+#include <algorithm>
 #include <ostream>
 #include <sstream>
 
@@ -59,6 +60,29 @@ void CollaborativeLearner::setup(const ProblemShape& shape, std::uint64_t seed) 
                               true});
   gains_ = resolved_phase_gains(spec_, shape);
   engine_ = make_engine(spec_, shape, seed);
+}
+
+std::vector<MemoryNeed> CollaborativeLearner::memory_needs(const ProblemShape& shape) const {
+  const double scalar = spec_.use_double ? sizeof(double) : sizeof(float);
+  const double bias = spec_.bias ? 1.0 : 0.0, out = static_cast<double>(shape.output_dim());
+  const double rank = spec_.deferred_update ? static_cast<double>(spec_.deferred_rank) : 0.0;
+  double layers = 0, deferred = 0;
+  double fan_in = static_cast<double>(shape.input_dim);
+  for (Eigen::Index h : spec_.hidden) {
+    const double units = static_cast<double>(h), inputs = fan_in + bias, k = std::min(out, units);
+    // W_j; V_j and its copies by rows (and by cache lines for the fast kernels); the per-unit
+    // vectors; the column lists; the k x k Gram matrix and its double work copies.
+    layers += scalar * (units * inputs + 3.0 * out * (units + bias) + 8.0 * units) + 9.0 * inputs +
+              (scalar + 24.0) * k * k;
+    deferred += scalar * (units + inputs + 8.0) * rank;
+    fan_in = units;
+  }
+  layers += scalar * out * (static_cast<double>(spec_.hidden.size()) * out + bias);  // W_n
+  const std::size_t m = spec_.hidden.size();
+  std::vector<MemoryNeed> needs{
+      {"hidden", layers, "weights and buffers of " + std::to_string(m) + (m == 1 ? " hidden layer" : " hidden layers")}};
+  if (deferred > 0) needs.push_back({"deferred_rank", deferred, "pending updates of update: deferred"});
+  return needs;
 }
 
 std::vector<std::string> CollaborativeLearner::output_names() const {

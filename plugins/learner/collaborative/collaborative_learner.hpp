@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "colearn/learner.hpp"
+#include "colearn/memory_estimate.hpp"
 #include "colearn/params.hpp"
 #include "colearn/plugin.hpp"
 #include "collaborative_spec.hpp"
@@ -30,7 +31,7 @@ namespace colearn::collaborative {
 /// The precision-specific engine (engine.hpp): one virtual call per step.
 class Engine;
 
-class CollaborativeLearner final : public Learner {
+class CollaborativeLearner final : public Learner, public MemoryEstimate {
  public:
   CollaborativeLearner(const Params& params, const HostContext& context);
   explicit CollaborativeLearner(CollaborativeSpec spec);
@@ -51,6 +52,8 @@ class CollaborativeLearner final : public Learner {
   void save_state(CheckpointWriter& out) const override;
   /// Scope Everything also restores the phase; Weights leaves it to begin_phase().
   void load_state(const CheckpointReader& in, StateScope scope) override;
+  /// What the engine's setup allocates (engine_setup.cpp), by its large terms.
+  std::vector<MemoryNeed> memory_needs(const ProblemShape& shape) const override;
 
   const CollaborativeSpec& spec() const { return spec_; }
   PhaseId phase() const { return phase_; }

@@ -7,13 +7,14 @@
 
 #include <fmt/format.h>
 
+#include "colearn/memory_estimate.hpp"
 #include "colearn/plugin.hpp"
 #include "sgd_network.hpp"
 #include "sgd_spec.hpp"
 
 namespace colearn::sgd {
 
-class SgdLearner final : public Learner {
+class SgdLearner final : public Learner, public MemoryEstimate {
  public:
   SgdLearner(const Params& params, const HostContext& /*context*/) : spec_(SgdSpec::from_params(params)) {
     diagnostics_ = {
@@ -71,6 +72,21 @@ class SgdLearner final : public Learner {
   bool has_state() const override { return true; }
   void save_state(CheckpointWriter& out) const override { require_setup().save_state(out); }
   void load_state(const CheckpointReader& in, StateScope scope) override { require_setup().load_state(in, scope); }
+
+  /// What DenseNetwork's constructor allocates: per layer the weight matrix (and its
+  /// gradient and velocity when the update needs them) and five per-unit vectors.
+  std::vector<MemoryNeed> memory_needs(const ProblemShape& shape) const override {
+    const double scalar = spec_.precision == Precision::Float ? sizeof(float) : sizeof(double);
+    const bool direct = spec_.batch_size == 1 && spec_.momentum == 0.0 && spec_.weight_decay == 0.0;
+    const double matrices = 1.0 + (direct ? 0.0 : 1.0) + (spec_.momentum > 0.0 ? 1.0 : 0.0);
+    std::vector<double> widths{static_cast<double>(shape.input_dim)};
+    for (Eigen::Index h : spec_.hidden) widths.push_back(static_cast<double>(h));
+    widths.push_back(static_cast<double>(shape.target_dim));
+    double bytes = 0;
+    for (std::size_t l = 0; l + 1 < widths.size(); ++l)
+      bytes += scalar * (matrices * widths[l] * widths[l + 1] + 5.0 * widths[l + 1]);
+    return {{"hidden", bytes, fmt::format("weights and buffers of {} layers", widths.size() - 1)}};  // >= 2: output too
+  }
 
  private:
   Network& require_setup() const {

@@ -21,6 +21,7 @@
 #include "host/run/files/run_state.hpp"
 #include "host/run/files/summary.hpp"
 #include "host/run/training/training_loop.hpp"
+#include "host/engine/memory_check.hpp"
 #include "host/engine/sweep.hpp"
 
 namespace colearn::host::run {
@@ -72,6 +73,7 @@ void validate_one(const config::Experiment& experiment, const PluginRegistry& re
   if (built.learners.insert(section_key(experiment.learner, phases_node(experiment))).second) {
     const auto made = create_plugin<Learner>(learner, experiment.learner, registry, context);
     check_schedule_phases(*made, experiment.schedule.phases);
+    check_learner_memory(*made, shape_before_data(), experiment.learner, false);
   }
   if (experiment.task == "control") {
     if (!experiment.plant)

@@ -13,6 +13,7 @@
 
 #include "colearn/error.hpp"
 #include "host/config/node.hpp"
+#include "host/engine/memory_check.hpp"
 #include "host/run/training/evaluation.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "colearn/random.hpp"
@@ -302,6 +303,7 @@ void run_supervised_task(RunContext& ctx) {
   ctx.summary.dataset_description = info.description;
   ctx.log.info("dataset {}: {}", experiment.dataset.plugin, info.description);
   auto learner = build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
+  check_learner_memory(*learner, problem_shape(info), experiment.learner, true);
   learner->setup(problem_shape(info), experiment.seed);
   ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,

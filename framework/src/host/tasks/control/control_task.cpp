@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "host/engine/memory_check.hpp"
 #include "host/tasks/control/chattering.hpp"
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
@@ -155,6 +156,7 @@ void run_control_task(RunContext& ctx) {
   PluginPtr<Learner> learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
+  run::check_learner_memory(*learner, shape, experiment.learner, true);
   learner->setup(shape, ctx.seed());
   bool wants_online = false;
   for (TrackMode m : cfg.track.modes) wants_online = wants_online || m == TrackMode::Online;
