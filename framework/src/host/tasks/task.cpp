@@ -1,6 +1,7 @@
 #include "host/tasks/task.hpp"
 
 #include "host/config/node.hpp"
+#include "host/run/plugins/memory_check.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/training/training_loop.hpp"
 
@@ -18,6 +19,7 @@ PluginPtr<Learner> validate_learner(const config::Experiment& experiment, Valida
   if (!context.first_time(section_text(experiment.learner) + (phases ? config::to_yaml(*phases) : ""))) return nullptr;
   PluginPtr<Learner> made = run::create_plugin<Learner>(learner, experiment.learner, context.registry, context.host);
   run::check_schedule_phases(*made, experiment.schedule.phases);
+  run::check_learner_memory(*made, run::shape_before_data(), experiment.learner, false);
   return made;
 }
 

@@ -64,6 +64,8 @@ class Task {
 /// Checks shared by tasks that train a learner: resolves `experiment.learner` and, the
 /// first time its section and the schedule's phases are seen, builds it (its
 /// constructor's own checks) and checks every schedule phase against its phases().
+/// Refuses a learner whose memory estimate (with the sizes known before the data is
+/// read) passes the machine's memory (run/plugins/memory_check.hpp).
 /// Returns the learner built, or nullptr when an earlier sweep point built the same.
 PluginPtr<Learner> validate_learner(const config::Experiment& experiment, ValidationContext& context);
 

@@ -13,6 +13,7 @@
 #include <fmt/ranges.h>
 
 #include "host/config/node.hpp"
+#include "host/run/plugins/memory_check.hpp"
 #include "host/tasks/control/chattering.hpp"
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
@@ -276,6 +277,7 @@ void run_control(RunContext& ctx) {
   check_online_phase(experiment, cfg, *learner);
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
+  run::check_learner_memory(*learner, shape, experiment.learner, true);
   learner->setup(shape, ctx.seed());
   run::TrainingPlan plan = run::TrainingPlan::from_experiment(experiment);
   plan.metrics_file = "offline_metrics.csv";

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "host/config/node.hpp"
+#include "host/run/plugins/memory_check.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/training/training_loop.hpp"
 
@@ -49,6 +50,7 @@ void SupervisedTask::run(run::RunContext& ctx) const {
   ctx.summary.dataset_description = info.description;
   ctx.log.info("dataset {}: {}", experiment.dataset.plugin, info.description);
   auto learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
+  run::check_learner_memory(*learner, run::problem_shape(info), experiment.learner, true);
   learner->setup(run::problem_shape(info), experiment.seed);
   ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
