@@ -4,6 +4,7 @@
 // controller and trajectory plugins built from it (located errors, the start pose).
 #include <cmath>
 
+#include <Eigen/QR>
 #include <catch2/catch.hpp>
 
 #include "finite_difference.hpp"
