@@ -29,7 +29,13 @@ colearn_add_fuzzer(fuzz_experiment SOURCES fuzz_experiment.cpp
 colearn_add_fuzzer(fuzz_plugin_loader SOURCES fuzz_plugin_loader.cpp
                    PLUGINS colearn_activation_identity colearn_activation_sigmoid)
 
+colearn_add_fuzzer(fuzz_checkpoint SOURCES fuzz_checkpoint.cpp LIBRARIES ZLIB::ZLIB
+                   PLUGINS colearn_learner_sgd colearn_learner_collaborative colearn_activation_sigmoid
+                           colearn_activation_tanh colearn_activation_identity)
+
 add_executable(fuzz_seeds fuzz_seeds.cpp)
 target_include_directories(fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(fuzz_seeds PRIVATE colearn_sdk fmt::fmt ZLIB::ZLIB)
+target_link_libraries(fuzz_seeds PRIVATE colearn_host fmt::fmt ZLIB::ZLIB)
+add_dependencies(fuzz_seeds colearn_learner_sgd colearn_learner_collaborative colearn_activation_sigmoid
+                 colearn_activation_tanh colearn_activation_identity)
 set_target_properties(fuzz_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/fuzz)

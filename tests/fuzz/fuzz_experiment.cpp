@@ -15,6 +15,7 @@
 #include "fuzz_support.hpp"
 #include "host/config/experiment.hpp"
 #include "host/engine/runner.hpp"
+#include "host/tasks/registry.hpp"
 #include "test_plugins.hpp"
 
 namespace config = colearn::host::config;
@@ -35,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   colearn::fuzz::write_file(file, data, size);
   try {
     const config::Node root = config::compose(file, {});
-    const config::Experiment experiment = config::parse_experiment(root, file);
+    const config::Experiment experiment = colearn::host::tasks::parse_experiment(root, file);
     colearn::host::run::validate_experiment(experiment, colearn::test::built_plugins());
   } catch (const colearn::Error&) {
   }

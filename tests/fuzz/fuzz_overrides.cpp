@@ -13,6 +13,7 @@
 #include "fuzz_support.hpp"
 #include "host/config/experiment.hpp"
 #include "host/config/node.hpp"
+#include "host/tasks/registry.hpp"
 
 namespace config = colearn::host::config;
 
@@ -61,7 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const config::Node root = config::compose(file, lines(data + 1, size - 1), options);
     if (config::load_yaml_string(config::to_yaml(root), "config.yaml") != root) __builtin_trap();
-    config::parse_experiment(root, file);
+    colearn::host::tasks::parse_experiment(root, file);
   } catch (const colearn::Error&) {
   }
   return 0;

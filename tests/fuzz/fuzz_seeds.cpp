@@ -1,9 +1,12 @@
-// Writes the seed corpora of the IDX and robot-log fuzz targets (the others take the
-// repository's files as they are; tests/fuzz/run_fuzzers.sh):
-//   fuzz_seeds DIR   ->  DIR/idx/*, DIR/robot_log/*
+// Writes the seed corpora of the IDX, robot-log and checkpoint fuzz targets (the others
+// take the repository's files as they are; tests/fuzz/run_fuzzers.sh):
+//   fuzz_seeds DIR   ->  DIR/idx/*, DIR/robot_log/*, DIR/checkpoint/*
 // IDX seeds are the test suite's synthetic MNIST-format files (tests/support/
 // synthetic_idx.hpp), plain and gzip; each starts with fuzz_idx's mode byte. Robot-log
 // seeds are logs in the layout the control task writes (plugins/dataset/robot_log/README.md).
+// Checkpoint seeds are the states of the built sgd and collaborative learners after a few
+// steps, in the shape fuzz_checkpoint sets its learners up for; each starts with
+// fuzz_checkpoint's mode byte.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,7 +16,10 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include "colearn/checkpoint.hpp"
+#include "colearn/learner.hpp"
 #include "synthetic_idx.hpp"
+#include "test_plugins.hpp"
 
 namespace fs = std::filesystem;
 
@@ -66,6 +72,32 @@ std::string robot_log(int joints, int rows) {
   return text;
 }
 
+/// The state of a built learner set up for fuzz_checkpoint's shape (input 3, target 2),
+/// after a few steps.
+std::string learner_state(const std::string& plugin) {
+  auto learner = colearn::test::make_plugin<colearn::Learner>(plugin, {{"hidden", std::vector<std::int64_t>{4, 3}}});
+  colearn::ProblemShape shape;
+  shape.input_dim = 3;
+  shape.target_dim = 2;
+  learner->setup(shape, 7);
+  const Eigen::VectorXd x = Eigen::VectorXd::Constant(3, 0.25), y = Eigen::VectorXd::Constant(2, 0.5), r(0);
+  Eigen::VectorXd diagnostics(static_cast<Eigen::Index>(learner->diagnostics().size()));
+  for (int k = 0; k < 5; ++k) learner->step(colearn::TrainingSample(x, y, r), diagnostics);
+  colearn::CheckpointWriter out("learner " + plugin);
+  learner->save_state(out);
+  return out.bytes();
+}
+
+void checkpoint_seeds(const fs::path& dir) {
+  // fuzz_checkpoint's mode byte: bit 0 fixes the checksum, bit 1 the learner, bit 2 the scope.
+  const std::string sgd = learner_state("sgd"), collaborative = learner_state("collaborative");
+  for (int scope = 0; scope < 2; ++scope) {
+    write(dir / fmt::format("sgd-scope{}", scope), std::string(1, static_cast<char>(1 | scope << 2)) + sgd);
+    write(dir / fmt::format("collaborative-scope{}", scope),
+          std::string(1, static_cast<char>(1 | 2 | scope << 2)) + collaborative);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,6 +108,8 @@ int main(int argc, char** argv) {
   const fs::path dir = argv[1];
   fs::create_directories(dir / "idx");
   fs::create_directories(dir / "robot_log");
+  fs::create_directories(dir / "checkpoint");
+  checkpoint_seeds(dir / "checkpoint");
   idx_seeds(dir / "idx");
   write(dir / "robot_log" / "two_joints.csv", robot_log(2, 5));
   write(dir / "robot_log" / "six_joints.csv", robot_log(6, 8));

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # usage: tests/fuzz/run_fuzzers.sh BUILD_DIR SECONDS [TARGET ...]
-# Runs each libFuzzer target of a -DCOLEARN_FUZZ=ON build for SECONDS (all five unless
+# Runs each libFuzzer target of a -DCOLEARN_FUZZ=ON build for SECONDS (all six unless
 # targets are named), one after the other, from seed corpora made from the repository's
 # own files (docs/fuzzing.md). The corpora grow in BUILD_DIR/fuzz/corpus/<target>; a
 # finding is written to BUILD_DIR/fuzz/findings/ and ends the script with exit status 1.
@@ -9,7 +9,7 @@ build=$(cd "$1" && pwd) seconds=$2
 shift 2
 root=$(cd "$(dirname "$0")/../.." && pwd)
 targets=("$@")
-((${#targets[@]} > 0)) || targets=(fuzz_idx fuzz_robot_log fuzz_overrides fuzz_experiment fuzz_plugin_loader)
+((${#targets[@]} > 0)) || targets=(fuzz_idx fuzz_robot_log fuzz_checkpoint fuzz_overrides fuzz_experiment fuzz_plugin_loader)
 bin=$build/tests/fuzz
 work=$build/fuzz
 mkdir -p "$work/findings"
@@ -18,7 +18,7 @@ seed() {  # seed TARGET DIR: the repository's files for TARGET's corpus
   local target=$1 dir=$2
   mkdir -p "$dir"
   case $target in
-    fuzz_idx | fuzz_robot_log)
+    fuzz_idx | fuzz_robot_log | fuzz_checkpoint)
       local made=$work/made-seeds
       [[ -d $made ]] || "$bin/fuzz_seeds" "$made"
       cp "$made/${target#fuzz_}"/* "$dir/" ;;
