@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 
 #include <Eigen/Core>
@@ -37,6 +38,14 @@ constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
 constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers
 #endif
 
+/// What a column of W_j is aligned to: W's storage is Eigen's (EIGEN_DEFAULT_ALIGN_BYTES:
+/// 16 for SSE2, 32 for AVX, 64 for AVX-512 builds) and every column starts a whole number
+/// of cache lines after it. Promising 64 bytes on a build whose Eigen aligns to 16 is
+/// undefined behaviour (UBSan, docs/fuzzing.md), even where the instructions chosen would
+/// not fault; the alignment Eigen gives is the widest aligned access the build emits anyway.
+constexpr std::size_t kColumnAlignment =
+    EIGEN_DEFAULT_ALIGN_BYTES >= 64 ? 64 : (EIGEN_DEFAULT_ALIGN_BYTES > 0 ? EIGEN_DEFAULT_ALIGN_BYTES : sizeof(float));
+
 template <class T, int kVectors, bool kUpdate, bool kForward>
 inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z,
                            const T* b) {
@@ -49,7 +58,7 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
   }
   for (Index k = 0; k < n; ++k) {
     const Index c = cols[k];
-    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, 64));
+    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T a_c = kUpdate ? a[c] : T(0);
     const T b_c = kForward ? b[c] : T(0);
 #pragma GCC unroll 8
@@ -111,7 +120,7 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
     for (int r = 0; r < kVectors; ++r) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
   for (Index k = 0; k < n; ++k) {
     const Index c = cols[k];
-    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, 64));
+    T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T* x_c = xs + c * stride;
     V v[kVectors];
     for (int r = 0; r < kVectors; ++r) std::memcpy(&v[r], w + r * kLanes, sizeof(V));
