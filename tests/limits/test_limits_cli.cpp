@@ -181,8 +181,18 @@ TEST_CASE("validate: names longer than the file system allows are located errors
 // hidden: [2000000000] and run ended in std::bad_alloc. The estimates are checked against
 // this machine's memory; the sizes below are far from any machine's (or, for the run case,
 // from the 24 GiB of the CI machine).
+/// validate builds the dataset before the learner: small MNIST-format files for it.
+struct SyntheticMnist {
+  explicit SyntheticMnist(const colearn::test::TempDir& tmp) {
+    colearn::test::write_synthetic_mnist(tmp.path() / "data" / "mnist", 60, 20, 28);
+    ::setenv("COLEARN_DATA_DIR", (tmp.path() / "data").c_str(), 1);
+  }
+  ~SyntheticMnist() { ::unsetenv("COLEARN_DATA_DIR"); }
+};
+
 TEST_CASE("validate: a learner larger than memory is refused by its estimate, naming the key", "[limits][cli][memory]") {
   colearn::test::TempDir tmp;
+  const SyntheticMnist data(tmp);
   const Outcome collaborative = run_colearn(tmp, {"validate", kDefault, "learner.params.hidden=[2000000000]"});
   check_refused(collaborative, "<command line>:1: learner.params.hidden: the collaborative learner would need at least ");
   CHECK_THAT(collaborative.err, Catch::Contains("GiB of memory for the weights and buffers of 1 hidden layer (a lower bound") &&
@@ -200,6 +210,7 @@ TEST_CASE("validate: a learner larger than memory is refused by its estimate, na
 
 TEST_CASE("run: a learner too large for memory writes no run folder", "[limits][cli][memory]") {
   colearn::test::TempDir tmp;
+  const SyntheticMnist data(tmp);
   const std::string out = tmp.file("runs");
   const Outcome outcome = run_colearn(tmp, {"run", kDefault, "learner.params.hidden=[2000000000]", "--out", out});
   check_refused(outcome, "<command line>:1: learner.params.hidden: ");
@@ -208,18 +219,16 @@ TEST_CASE("run: a learner too large for memory writes no run folder", "[limits][
 
 TEST_CASE("run: the estimate with the data's sizes is checked before setup allocates", "[limits][cli][memory]") {
   colearn::test::TempDir tmp;
-  colearn::test::write_synthetic_mnist(tmp.path() / "data" / "mnist", 60, 20);
-  // 300 million hidden units: about 8 GiB before the data's sizes are known, so validate
-  // passes (on a 24 GiB machine); with the 64 inputs of the 8 x 8 data about 88 GiB,
-  // refused before setup().
-  ::setenv("COLEARN_DATA_DIR", (tmp.path() / "data").c_str(), 1);
+  const SyntheticMnist data(tmp);
+  // 100 million hidden units: about 2.6 GiB before the data's sizes are known, so validate
+  // passes on any machine with more; with the 784 inputs of the 28 x 28 data about
+  // 298 GiB, refused before setup() on any machine with less.
   const Outcome outcome = run_colearn(tmp, {"run", std::string(COLEARN_TEST_SOURCE_DIR) + "/experiments/mnist_sgd.yaml",
-                                            "learner.params.hidden=[300000000]", "--out", tmp.file("runs"), "--quiet"});
-  ::unsetenv("COLEARN_DATA_DIR");
+                                            "learner.params.hidden=[100000000]", "--out", tmp.file("runs"), "--quiet"});
   INFO("stderr: " << outcome.err);
   CHECK(outcome.exit_code == 2);
   CHECK(outcome.max_rss_kib < kMaxRssKiB);
   CHECK_THAT(outcome.err, Catch::Contains("learner.params.hidden: the sgd learner would need ") &&
-                              Catch::Contains("with input 64 and output 10") && !Catch::Contains("at least") &&
+                              Catch::Contains("with input 784 and output 10") && !Catch::Contains("at least") &&
                               !Catch::Contains("internal error"));
 }

@@ -66,10 +66,12 @@ step "building $here/example_plugin against the installed package"
   > "$work/example-configure.log" 2>&1 || { cat "$work/example-configure.log"; fail "configuring the example"; }
 grep -q "^colearn_DIR:PATH=$prefix/lib/cmake/colearn$" "$work/example/CMakeCache.txt" ||
   fail "find_package(colearn) did not use the installed package: $(grep colearn_DIR "$work/example/CMakeCache.txt")"
-if [[ $mode == same ]] && grep -q "ABI tag mismatch" "$work/example-configure.log"; then
+# CMake wraps its warnings: look for the words across line breaks.
+configure_text=$(tr -s ' \n' '  ' < "$work/example-configure.log")
+if [[ $mode == same ]] && grep -q "ABI tag mismatch" <<< "$configure_text"; then
   fail "configuring with the same compiler warned of an ABI mismatch:"$'\n'"$(cat "$work/example-configure.log")"
 fi
-if [[ $mode == foreign ]] && ! grep -q "ABI tag mismatch" "$work/example-configure.log"; then
+if [[ $mode == foreign ]] && ! grep -q "ABI tag mismatch" <<< "$configure_text"; then
   fail "configuring with another compiler ($5) did not warn of the ABI mismatch:"$'\n'"$(cat "$work/example-configure.log")"
 fi
 "$cmake" --build "$work/example" -j2 > "$work/example-build.log" 2>&1 || { cat "$work/example-build.log"; fail "building the example"; }
