@@ -18,6 +18,7 @@
 #include "colearn/error.hpp"
 #include "colearn/robot_log.hpp"
 #include "host/config/node.hpp"
+#include "host/run/plugins/memory_check.hpp"
 #include "host/tasks/control/chattering.hpp"
 #include "host/tasks/control/collect.hpp"
 #include "host/tasks/control/control_config.hpp"
@@ -378,6 +379,7 @@ void run_control(RunContext& ctx) {
   check_online_phase(experiment, cfg, *learner);
   ProblemShape shape = run::problem_shape(dataset->info());
   shape.loop_delay_steps = info.command_latency_steps;  // the closed loop's delay, for online gains
+  run::check_learner_memory(*learner, shape, experiment.learner, true);
   learner->setup(shape, ctx.seed());
   if (const std::string from = run::init_learner_from(experiment, *learner, shape); !from.empty())
     ctx.log.info("learner weights initialised from {}; then the schedule's offline training", from);

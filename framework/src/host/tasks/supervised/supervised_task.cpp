@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "host/config/node.hpp"
+#include "host/run/plugins/memory_check.hpp"
 #include "host/run/plugins/plugin_build.hpp"
 #include "host/run/state/model_file.hpp"
 #include "host/run/state/run_checkpoint.hpp"
@@ -64,6 +65,7 @@ void SupervisedTask::run(run::RunContext& ctx) const {
   ctx.log.info("dataset {}: {}", experiment.dataset.plugin, info.description);
   auto learner = run::build_plugin<Learner>(experiment.learner, ctx.registry, ctx.host, ctx.summary);
   const ProblemShape shape = run::problem_shape(info);
+  run::check_learner_memory(*learner, shape, experiment.learner, true);
   learner->setup(shape, experiment.seed);
   ctx.log.info("learner {} set up for input {}, target {}, regressor {}, {} classes, seed {}",
                experiment.learner.plugin, info.input_dim, info.target_dim, info.regressor_dim, info.num_classes,
