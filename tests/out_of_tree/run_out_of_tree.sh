@@ -101,10 +101,23 @@ step "checking an experiment's plugin_path: key finds softsign"
 experiment=$work/softsign.yaml
 sed "s|@PLUGIN_DIR@|$work/example|" "$here/softsign_experiment.yaml.in" > "$experiment"
 # The experiment's dataset and learner are in-tree; its activation is only on plugin_path.
-COLEARN_DATA_DIR=${COLEARN_DATA_DIR:-$source/data} "$colearn" validate "$experiment" ||
+# validate opens the data files: a small MNIST-shaped IDX set of its own (no download).
+# One byte of value $1 (0-255), and a big-endian 32-bit integer.
+byte() { printf "\\$(printf '%03o' "$1")"; }
+be32() { byte $(($1 >> 24 & 255)); byte $(($1 >> 16 & 255)); byte $(($1 >> 8 & 255)); byte $(($1 & 255)); }
+write_idx_set() {
+  local dir=$1/mnist n=20 prefix i
+  mkdir -p "$dir"
+  for prefix in train t10k; do
+    { be32 2051; be32 $n; be32 28; be32 28; head -c $((n * 784)) /dev/zero; } > "$dir/$prefix-images-idx3-ubyte"
+    { be32 2049; be32 $n; for ((i = 0; i < n; ++i)); do byte $((i % 10)); done; } > "$dir/$prefix-labels-idx1-ubyte"
+  done
+}
+write_idx_set "$work/data"
+COLEARN_DATA_DIR=$work/data "$colearn" validate "$experiment" ||
   fail "colearn validate $experiment (plugin_path: $work/example) did not accept softsign"
 sed '/^plugin_path:/,/^  -/d' "$experiment" > "$work/no_plugin_path.yaml"
-if out=$(COLEARN_DATA_DIR=${COLEARN_DATA_DIR:-$source/data} "$colearn" validate "$work/no_plugin_path.yaml" 2>&1); then
+if out=$(COLEARN_DATA_DIR=$work/data "$colearn" validate "$work/no_plugin_path.yaml" 2>&1); then
   fail "without plugin_path the experiment should not validate, but it did: $out"
 fi
 grep -q "softsign" <<< "$out" || fail "without plugin_path the error should name softsign: $out"
