@@ -19,10 +19,15 @@
 #include <nlohmann/json.hpp>
 
 #include "host/run/plots/plots.hpp"
+#include "run_folders.hpp"
 #include "test_plugins.hpp"
 
 extern char** environ;
 namespace fs = std::filesystem;
+using colearn::test::only_subfolder;
+using colearn::test::summary_of;
+using colearn::test::wait_until;
+using colearn::test::without_timing;
 
 namespace {
 
@@ -153,19 +158,6 @@ schedule:
     return tmp.write(name, yaml);
   }
 };
-
-nlohmann::json summary_of(const std::string& folder) { return nlohmann::json::parse(read_file(folder + "/summary.json")); }
-
-/// metrics.csv without the timing columns (the last two: epoch_seconds, samples_per_s).
-std::string without_timing(const std::string& csv) {
-  std::istringstream lines(csv);
-  std::string line, out;
-  while (std::getline(lines, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
 
 }  // namespace
 
@@ -664,16 +656,6 @@ TEST_CASE("summary.json records provenance: build, compiler, CPU and the experim
 
 namespace {
 
-/// Waits (up to 60 s) until `ready()` holds; false if it never did.
-template <class F>
-bool wait_until(F ready) {
-  for (int i = 0; i < 3000; ++i) {
-    if (ready()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
 std::string status_in(const fs::path& folder) {
   std::error_code ec;
   if (!fs::exists(folder / "summary.json", ec)) return "";
@@ -682,15 +664,6 @@ std::string status_in(const fs::path& folder) {
   } catch (const std::exception&) {
     return "";  // caught between the temp file and the rename: not yet readable
   }
-}
-
-fs::path only_subfolder(const std::string& parent) {
-  fs::path found;
-  std::error_code ec;
-  if (!fs::exists(parent, ec)) return found;
-  for (const auto& e : fs::directory_iterator(parent))
-    if (e.is_directory()) found = e.path();
-  return found;
 }
 
 }  // namespace

@@ -14,48 +14,22 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_process.hpp"
+#include "run_folders.hpp"
 #include "colearn/checkpoint.hpp"
 #include "test_plugins.hpp"
 
 namespace fs = std::filesystem;
 using colearn::test::CliRun;
 using colearn::test::finish_colearn;
+using colearn::test::only_subfolder;
 using colearn::test::run_colearn;
 using colearn::test::slurp;
 using colearn::test::start_colearn;
+using colearn::test::summary_of;
+using colearn::test::wait_until;
+using colearn::test::without_timing;
 
 namespace {
-
-template <class F>
-bool wait_until(F ready, int milliseconds = 120000) {
-  for (int waited = 0; waited < milliseconds; waited += 2) {
-    if (ready()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  return false;
-}
-
-nlohmann::json summary_of(const fs::path& folder) { return nlohmann::json::parse(slurp(folder / "summary.json")); }
-
-/// A CSV without its timing columns (epoch_seconds, samples_per_s: wall time, never equal).
-std::string without_timing(const std::string& csv) {
-  std::istringstream lines(csv);
-  std::string line, out;
-  while (std::getline(lines, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
-
-fs::path only_run_folder(const fs::path& parent) {
-  fs::path found;
-  std::error_code ec;
-  if (!fs::exists(parent, ec)) return found;
-  for (const auto& e : fs::directory_iterator(parent))
-    if (e.is_directory()) found = e.path();
-  return found;
-}
 
 /// Where a control run's checkpoint stands: its stage, the loop in progress (collect,
 /// frozen, online, or "" at a stage boundary) and that loop's period.
@@ -167,7 +141,7 @@ TEST_CASE("a control run killed during online tracking resumes to the numbers of
     fs::remove_all(runs, ignored);
     auto process = c.start(runs);
     REQUIRE(wait_until([&] {
-      folder = only_run_folder(runs);
+      folder = only_subfolder(runs);
       return !folder.empty() && inside_online();
     }));
     ::kill(process.pid, SIGKILL);
@@ -201,7 +175,7 @@ TEST_CASE("a control run interrupted (SIGINT) during data collection resumes exa
   fs::path folder;
   Position at;
   REQUIRE(wait_until([&] {
-    folder = only_run_folder(runs);
+    folder = only_subfolder(runs);
     return !folder.empty() && read_position(folder, at) && at.loop == "collect" && at.step > 0;
   }));
   ::kill(process.pid, SIGINT);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_process.hpp"
+#include "run_folders.hpp"
 #include "colearn/checkpoint.hpp"
 #include "synthetic_idx.hpp"
 #include "test_plugins.hpp"
@@ -20,37 +21,19 @@
 namespace fs = std::filesystem;
 using colearn::test::CliRun;
 using colearn::test::finish_colearn;
+using colearn::test::only_subfolder;
 using colearn::test::run_colearn;
 using colearn::test::slurp;
 using colearn::test::start_colearn;
+using colearn::test::summary_of;
+using colearn::test::wait_until;
+using colearn::test::without_timing;
 
 namespace {
-
-template <class F>
-bool wait_until(F ready, int milliseconds = 120000) {
-  for (int waited = 0; waited < milliseconds; waited += 10) {
-    if (ready()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
-}
 
 std::size_t lines_in(const fs::path& file) {
   const std::string text = slurp(file);
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-}
-
-nlohmann::json summary_of(const fs::path& folder) { return nlohmann::json::parse(slurp(folder / "summary.json")); }
-
-/// A CSV without its timing columns (epoch_seconds, samples_per_s: wall time, never equal).
-std::string without_timing(const std::string& csv) {
-  std::istringstream lines(csv);
-  std::string line, out;
-  while (std::getline(lines, line)) {
-    for (int k = 0; k < 2; ++k) line = line.substr(0, line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
 }
 
 /// Where the run's checkpoint stands: {phase index, phase epoch, epoch finished, steps}.
@@ -107,15 +90,6 @@ schedule:
     - {phase: finetune, epochs: 4}
 )";
 
-fs::path only_run_folder(const fs::path& parent) {
-  fs::path found;
-  std::error_code ec;
-  if (!fs::exists(parent, ec)) return found;
-  for (const auto& e : fs::directory_iterator(parent))
-    if (e.is_directory()) found = e.path();
-  return found;
-}
-
 void require_same_results(const fs::path& resumed, const fs::path& whole) {
   CHECK(without_timing(slurp(resumed / "metrics.csv")) == without_timing(slurp(whole / "metrics.csv")));
   const nlohmann::json a = summary_of(resumed), b = summary_of(whole);
@@ -143,7 +117,7 @@ TEST_CASE("a supervised run killed mid-epoch resumes to the numbers of an uninte
   auto process = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
   fs::path folder;
   REQUIRE(wait_until([&] {
-    folder = only_run_folder(runs);
+    folder = only_subfolder(runs);
     return !folder.empty() && lines_in(folder / "metrics.csv") >= 3;  // header + 2 epochs
   }));
   const auto inside_epoch = [&] {
@@ -182,7 +156,7 @@ TEST_CASE("an interrupted run (SIGINT) checkpoints at the sample it stopped and 
   const auto process = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
   fs::path folder;
   REQUIRE(wait_until([&] {
-    folder = only_run_folder(runs);
+    folder = only_subfolder(runs);
     return !folder.empty() && lines_in(folder / "metrics.csv") >= 2;
   }));
   std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -215,7 +189,7 @@ TEST_CASE("SIGUSR1 preempts: checkpoint, status preempted, exit 75, run --manife
   const auto launcher = start_colearn({"run", s.experiment, "--out", runs.string(), "--quiet"}, {s.tmp.path(), {}});
   fs::path sweep;
   REQUIRE(wait_until([&] {
-    sweep = only_run_folder(runs);
+    sweep = only_subfolder(runs);
     return !sweep.empty() && fs::exists(sweep / "manifest.json");
   }));
   ::kill(launcher.pid, SIGKILL);  // the sweep's own process is gone; the point is run by index below
