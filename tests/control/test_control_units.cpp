@@ -3,6 +3,8 @@
 // through the robot_log dataset, strict validation of the control: section, and the
 // controller and trajectory plugins built from it (located errors, the start pose).
 #include <cmath>
+#include <new>
+#include <vector>
 
 #include <Eigen/QR>
 
@@ -46,6 +48,25 @@ TEST_CASE("control: damped pseudo-inverse", "[control]") {
   colearn::DampedPseudoInverse damped(0.01);
   damped.solve(singular, v, q_dot);
   CHECK(q_dot.norm() <= v.norm() / (2 * 0.01) + 1e-12);
+}
+
+// The same call gave numbers one rounding apart depending on the object's address modulo
+// 16 (Eigen sums J J^T in another order into an aligned destination), so that a plugin's
+// inverse and a test's differed under clang.
+TEST_CASE("control: the damped pseudo-inverse does not depend on where it lives in memory", "[control]") {
+  Eigen::MatrixXd j(3, 5);
+  j << 0.3, -0.1, 0.05, 0.7, -0.2, 0.2, 0.4, -0.1, 0.3, 0.15, 0.0, 0.1, 0.5, -0.45, 0.25;
+  const Eigen::Vector3d v(0.05, -0.01, -0.06);
+  alignas(64) static unsigned char storage[64 + sizeof(colearn::DampedPseudoInverse)];
+  std::vector<Eigen::VectorXd> results;
+  for (std::size_t offset = 0; offset < 64; offset += 8) {
+    auto* inverse = new (storage + offset) colearn::DampedPseudoInverse(0.05);
+    Eigen::VectorXd q_dot(5);
+    inverse->solve(j, v, q_dot);
+    results.push_back(q_dot);
+    inverse->~DampedPseudoInverse();
+  }
+  for (const auto& q_dot : results) CHECK(q_dot == results.front());
 }
 
 TEST_CASE("control: inverse kinematics reaches a point on the circle, refuses one out of reach", "[control]") {

@@ -156,6 +156,53 @@ TEST_CASE("limits: overrides that once hung or crashed end in located errors", "
   CHECK_THAT(located_error([&] { compose(file, many); }).message(), Catch::Contains("at most 10000"));
 }
 
+// fuzz_overrides found these: yaml-cpp read control bytes and invalid UTF-8 into a value
+// that its emitter could not write back, so config.yaml would not have reproduced the run.
+TEST_CASE("limits: text that is not printable UTF-8 is a located error, in files and overrides", "[limits][yaml]") {
+  using namespace std::string_literals;
+  const LocatedError control = located_error([] { load_yaml_string("name: a\nseed: \x01\n", "c.yaml"); });
+  CHECK(control.where().str() == "c.yaml:2:7");
+  CHECK_THAT(control.message(), Catch::StartsWith("control character U+0001; YAML text must be printable UTF-8"));
+  CHECK(located_error([] { load_yaml_string("a: b\x7f", "c.yaml"); }).where().str() == "c.yaml:1:5");
+  CHECK_THAT(located_error([] { load_yaml_string("a: \xaa", "c.yaml"); }).message(),
+             Catch::StartsWith("byte 0xAA is not UTF-8"));
+  CHECK_THAT(located_error([] { load_yaml_string("a: \xc3", "c.yaml"); }).message(), Catch::Contains("cut short"));
+  CHECK_THAT(located_error([] { load_yaml_string("a: \xc0\xaf", "c.yaml"); }).message(),
+             Catch::Contains("overlong"));                                        // '/' in two bytes
+  CHECK_THAT(located_error([] { load_yaml_string("a: \xed\xa0\x80", "c.yaml"); }).message(),
+             Catch::Contains("surrogate"));                                       // U+D800
+  CHECK_THAT(located_error([] { load_yaml_string("a: \xc2\x85", "c.yaml"); }).message(),
+             Catch::StartsWith("control character U+0085"));                      // NEL
+  CHECK(located_error([] { load_yaml_string("a: \"x\x00y\""s, "c.yaml"); }).where().str() == "c.yaml:1:6");
+
+  // Printable Unicode, tabs and CRLF line ends load and read back from their YAML.
+  const Node text = load_yaml_string("name: \"R\xc3\xa9gime \xe2\x82\xac \xf0\x9f\xa4\x96\"\r\nnote: \"a\tb\"\r\n", "u.yaml");
+  CHECK(text.find_path("name")->scalar == "R\xc3\xa9gime \xe2\x82\xac \xf0\x9f\xa4\x96");
+  CHECK(load_yaml_string(colearn::host::config::to_yaml(text), "back.yaml") == text);
+
+  TempDir tmp;
+  const std::string file = tmp.write("exp.yaml", kExperiment);
+  // The input fuzz_overrides reported, and a control byte in a key.
+  const LocatedError value = located_error([&] { compose(file, {"seed=2", "dataset=\x01\x00\x00\xaamnist"s}); });
+  CHECK(value.where().str() == "<command line>:2");
+  CHECK_THAT(value.message(), Catch::StartsWith("override character 9: control character U+0001"));
+  CHECK_THAT(located_error([&] { compose(file, {"na\x1bme=x"}); }).message(),
+             Catch::StartsWith("override character 3: control character U+001B"));
+  CHECK_THAT(located_error([&] { compose(file, {"description=caf\xe9"}); }).message(),
+             Catch::StartsWith("override character 16: byte 0xE9 starts a UTF-8 sequence that is cut short"));
+  const Node composed = compose(file, {"description=caf\xc3\xa9 \xe2\x82\xac"});
+  CHECK(load_yaml_string(colearn::host::config::to_yaml(composed), "config.yaml") == composed);
+  // fuzz_overrides, later: a plain value the emitter must quote (a tab, flow indicators)
+  // reads back quoted, and means the same; a quoted number does not.
+  const Node tabbed = compose(file, {"s*h.hidden=euncher.par\t[{phasiz%train, ncher.par\t["});
+  CHECK(load_yaml_string(colearn::host::config::to_yaml(tabbed), "config.yaml") == tabbed);
+  CHECK_FALSE(load_yaml_string("a: \"5\"", "q.yaml") == load_yaml_string("a: 5", "p.yaml"));
+  CHECK_FALSE(load_yaml_string("a: \"true\"", "q.yaml") == load_yaml_string("a: true", "p.yaml"));
+  CHECK(load_yaml_string("a: \"x y\"", "q.yaml") == load_yaml_string("a: x y", "p.yaml"));
+  // Messages never carry control bytes to the terminal.
+  CHECK(limits::excerpt("a\x1b[31mb\x7f") == "a\\x1B[31mb\\x7F");
+}
+
 // fs::is_regular_file threw "File name too long", which the CLI reported as an internal error.
 TEST_CASE("limits: names longer than the file system allows are located errors", "[limits][compose]") {
   TempDir tmp;

@@ -47,6 +47,23 @@ std::string scan_damaged(const std::string& bytes, bool* loaded = nullptr) {
   return reason;
 }
 
+/// A size that cuts into the middle of the library's last loadable segment: not a fixed
+/// share of the file, since debug sections (a RelWithDebInfo build) follow the segments.
+std::size_t inside_last_segment(const std::string& library) {
+  Elf64_Ehdr header;
+  std::memcpy(&header, library.data(), sizeof(header));
+  std::size_t middle = 0, end = 0;
+  for (std::size_t i = 0; i < header.e_phnum; ++i) {
+    Elf64_Phdr segment;
+    std::memcpy(&segment, library.data() + header.e_phoff + i * header.e_phentsize, sizeof(segment));
+    if (segment.p_type != PT_LOAD || segment.p_filesz == 0 || segment.p_offset + segment.p_filesz <= end) continue;
+    end = segment.p_offset + segment.p_filesz;
+    middle = segment.p_offset + segment.p_filesz / 2;
+  }
+  REQUIRE(middle > sizeof(Elf64_Ehdr));
+  return middle;
+}
+
 template <class Field>
 std::string with_field(std::string bytes, std::size_t offset, Field value) {
   std::memcpy(bytes.data() + offset, &value, sizeof(value));
@@ -68,7 +85,7 @@ TEST_CASE("a library cut short anywhere is refused before dlopen, or loads if no
       CHECK_THAT(reason, Contains("cannot be loaded as a shared library"));  // dlopen's own refusal
   }
   CHECK(refused > 0);
-  CHECK_THAT(scan_damaged(library.substr(0, library.size() / 3)), Contains("is cut short: its segment"));
+  CHECK_THAT(scan_damaged(library.substr(0, inside_last_segment(library))), Contains("is cut short: its segment"));
   CHECK_THAT(scan_damaged(library.substr(0, 40)), Contains("is cut short: 40 bytes, less than an ELF header"));
   CHECK_THAT(scan_damaged(""), Contains("is empty"));
 }

@@ -1,11 +1,12 @@
 // colearn SDK: the resolved-rate law of the paper's eq. 44 with a damped least-squares
 // inverse, for controllers that build on it (the in-tree resolved_rate and
-// saturated_resolved_rate; an out-of-tree variant). Header-only; allocates nothing after
-// construction.
+// saturated_resolved_rate; an out-of-tree variant). Allocates nothing after construction.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+
+#include "colearn/export.hpp"
 
 namespace colearn {
 
@@ -15,20 +16,16 @@ namespace colearn {
 /// equal to pinv(J) v when s >> lambda, bounded by |v| / (2 lambda) near a singularity.
 /// lambda (m) = 0 gives the exact pseudo-inverse for full row rank. Buffers are fixed-size
 /// or sized once: solve() allocates nothing.
-class DampedPseudoInverse {
+class COLEARN_EXPORT DampedPseudoInverse {
  public:
   explicit DampedPseudoInverse(double damping) : damping_squared_(damping * damping) {}
-  /// jacobian (3 x r), v (3) -> q_dot (r). Compiled as a function of its own (noipa: never
-  /// inlined or specialised into a caller), so that its floating-point operations, and
-  /// their contraction into FMAs, are the same in every plugin and the host that use it.
-  __attribute__((noipa)) void solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
-             Eigen::Ref<Eigen::VectorXd> q_dot) {
-    gram_.noalias() = jacobian * jacobian.transpose();
-    gram_.diagonal().array() += damping_squared_;
-    factor_.compute(gram_);
-    weights_ = factor_.solve(v);
-    q_dot.noalias() = jacobian.transpose() * weights_;
-  }
+  /// jacobian (3 x r), v (3) -> q_dot (r). Compiled once, in the SDK library
+  /// (framework/src/sdk/resolved_rate.cpp), so that the host, every plugin and a test all
+  /// run the same machine code and get the same numbers bit for bit, whatever compiler or
+  /// flags built them: an inline copy per translation unit could be optimised differently
+  /// (it was, by clang, one rounding apart).
+  void solve(const Eigen::Ref<const Eigen::MatrixXd>& jacobian, const Eigen::Vector3d& v,
+             Eigen::Ref<Eigen::VectorXd> q_dot);
 
  private:
   double damping_squared_;

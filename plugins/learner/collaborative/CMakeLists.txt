@@ -11,7 +11,7 @@ set_target_properties(colearn_learner_collaborative_core PROPERTIES
 # Contraction to FMA is part of the kernels' numbers: both update orders use the same
 # expressions, so fused and straightforward runs still agree bit for bit (tested).
 target_compile_options(colearn_learner_collaborative_core PRIVATE -ffp-contract=fast
-  -Wno-maybe-uninitialized)  # GCC 12 false positives inside Eigen's AVX-512 kernels
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)  # GCC 12 false positives inside Eigen's AVX-512 kernels
 
 colearn_add_plugin(colearn_learner_collaborative KIND learner SOURCES plugin.cpp
                    LIBRARIES colearn_learner_collaborative_core)

@@ -338,8 +338,13 @@ struct Override {
 
 Override parse_override(const std::string& text, const SourceLocation& where) {
   Override over;
-  over.text = text;
   over.where = where;
+  try {  // keys and values alike: what a run folder's config.yaml cannot hold is refused
+    check_yaml_characters(text, kCommandLine);
+  } catch (const LocatedError& e) {
+    throw LocatedError(where, fmt::format("override character {}: {}", e.where().column, e.message()));
+  }
+  over.text = text;
   std::string rest = text;
   if (rest.rfind("++", 0) == 0) {
     over.op = Override::Op::Force;

@@ -31,9 +31,20 @@ inline constexpr std::size_t kMaxSweepPoints = 10000;
 
 /// Text quoted in an error message: at most `max` characters, else its start and its
 /// length ("aaaa... (90000 characters)"), so a huge input gives a readable message.
+/// Control bytes are shown as \xNN, so that a message never carries them to the terminal.
 inline std::string excerpt(const std::string& text, std::size_t max = 60) {
-  if (text.size() <= max) return text;
-  return text.substr(0, max) + "... (" + std::to_string(text.size()) + " characters)";
+  std::string shown;
+  for (std::size_t i = 0; i < text.size() && i < max; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 || c == 0x7F) {
+      static const char* const kHex = "0123456789ABCDEF";
+      shown += {'\\', 'x', kHex[c >> 4], kHex[c & 15]};
+    } else {
+      shown += static_cast<char>(c);
+    }
+  }
+  if (text.size() <= max) return shown;
+  return shown + "... (" + std::to_string(text.size()) + " characters)";
 }
 
 }  // namespace colearn::host::config::limits

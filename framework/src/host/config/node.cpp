@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -249,11 +250,34 @@ const std::string& Node::as_string() const {
   return scalar;
 }
 
+namespace {
+/// Whether a plain scalar with this text reads as something other than a string (a
+/// boolean, an integer or a number), so that quoting it changes what it means.
+bool plain_text_is_typed(const Node& scalar) {
+  Node plain = scalar;
+  plain.quoted = false;
+  const auto reads = [&](auto as) {
+    try {
+      as(plain);
+      return true;
+    } catch (const LocatedError&) {
+      return false;
+    }
+  };
+  return reads([](const Node& n) { n.as_bool(); }) || reads([](const Node& n) { n.as_int(); }) ||
+         reads([](const Node& n) { n.as_double_or_infinite(); });
+}
+}  // namespace
+
+// Quoted and plain text are the same value where the plain reading is a string anyway: the
+// emitter must quote a plain scalar such as "a\t[b" (a tab, a flow indicator), which
+// reads back quoted, and the config it wrote means the same.
 bool operator==(const Node& a, const Node& b) {
   if (a.kind != b.kind) return false;
   switch (a.kind) {
     case Node::Kind::Null: return true;
-    case Node::Kind::Scalar: return a.scalar == b.scalar && a.quoted == b.quoted;
+    case Node::Kind::Scalar:
+      return a.scalar == b.scalar && (a.quoted == b.quoted || !plain_text_is_typed(a));
     case Node::Kind::Sequence: return a.items == b.items;
     case Node::Kind::Map: return a.entries == b.entries;
   }
@@ -524,6 +548,7 @@ Node load_documents(const std::string& text, const std::string& origin) {
                        fmt::format("{} bytes of YAML; at most {} bytes (1 MiB) are read as configuration "
                                    "(docs/limits.md)",
                                    text.size(), limits::kMaxYamlBytes));
+  check_yaml_characters(text, origin);
   std::istringstream stream(text);
   TreeBuilder builder(origin);
   try {
@@ -552,6 +577,47 @@ Node load_documents(const std::string& text, const std::string& origin) {
 }
 
 }  // namespace
+
+/// YAML text is printable Unicode in UTF-8 (YAML 1.2, section 5.1). yaml-cpp reads other
+/// bytes without a word, but what it then holds cannot be written back (a run folder's
+/// config.yaml would not reproduce the run), so they are refused here, located. C1
+/// control characters (U+0080..U+009F) are refused too, NEL included.
+void check_yaml_characters(const std::string& text, const std::string& origin) {
+  int line = 1, column = 1;
+  auto refuse = [&](const std::string& what) {
+    throw LocatedError(SourceLocation{origin, line, column},
+                       what + "; YAML text must be printable UTF-8 (tab and line breaks are the only control "
+                              "characters allowed)");
+  };
+  for (std::size_t i = 0; i < text.size();) {
+    const auto lead = static_cast<unsigned char>(text[i]);
+    std::size_t length = 1;
+    char32_t code = lead;
+    if (lead >= 0x80) {
+      if ((lead & 0xE0) == 0xC0) length = 2, code = lead & 0x1Fu;
+      else if ((lead & 0xF0) == 0xE0) length = 3, code = lead & 0x0Fu;
+      else if ((lead & 0xF8) == 0xF0) length = 4, code = lead & 0x07u;
+      else refuse(fmt::format("byte 0x{:02X} is not UTF-8", lead));
+      if (i + length > text.size()) refuse(fmt::format("byte 0x{:02X} starts a UTF-8 sequence that is cut short", lead));
+      for (std::size_t k = 1; k < length; ++k) {
+        const auto next = static_cast<unsigned char>(text[i + k]);
+        if ((next & 0xC0) != 0x80) refuse(fmt::format("byte 0x{:02X} is not UTF-8 after 0x{:02X}", next, lead));
+        code = (code << 6) | (next & 0x3Fu);
+      }
+      static constexpr char32_t kSmallest[5] = {0, 0, 0x80, 0x800, 0x10000};
+      if (code < kSmallest[length] || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF))
+        refuse(fmt::format("the {} bytes from 0x{:02X} are not UTF-8 (an overlong form, a surrogate or past U+10FFFF)",
+                           length, lead));
+    }
+    const bool printable = code == '\t' || code == '\n' || code == '\r' || (code >= 0x20 && code <= 0x7E) ||
+                           (code >= 0xA0 && code <= 0xD7FF) || (code >= 0xE000 && code <= 0xFFFD) ||
+                           (code >= 0x10000 && code <= 0x10FFFF);
+    if (!printable) refuse(fmt::format("control character U+{:04X}", static_cast<std::uint32_t>(code)));
+    i += length;
+    if (code == '\n') ++line, column = 1;
+    else ++column;
+  }
+}
 
 Node load_yaml_file(const std::string& path) {
   std::error_code ec;
