@@ -24,18 +24,39 @@ using Eigen::Index;
 // and two FMAs, nothing else (z and delta are not reloaded per column). The order of the
 // operations on each element is the same as column by column, so the numbers are too.
 
-/// One cache line of T as a GCC/Clang vector (a zmm register with AVX-512; the compiler
-/// splits it into narrower registers elsewhere).
+/// One cache line of T: the rows of W_j go in whole cache lines.
 template <class T>
 struct CacheLine {
   static constexpr int kLanes = static_cast<int>(64 / sizeof(T));
-  typedef T Vector __attribute__((vector_size(64)));
+};
+
+// The widest vector register of the build, as a GCC/Clang vector type: a zmm with AVX-512,
+// a ymm with AVX (the portable x86-64-v3 build), an xmm otherwise. The kernels hold a
+// cache line as 64 / kRegisterBytes of them. (A 64-byte vector type on a build without
+// AVX-512 is split by the compiler's generic lowering, which builds every broadcast of a
+// scalar through the stack: 16 scalar stores and a reload per column, a store-forwarding
+// stall that made the pass ~10x slower on the portable build. The operations per element
+// are lane-wise, so the register width does not change a single bit.)
+#if defined(__AVX512F__)
+#define COLEARN_REGISTER_BYTES 64
+#elif defined(__AVX__)
+#define COLEARN_REGISTER_BYTES 32
+#else
+#define COLEARN_REGISTER_BYTES 16
+#endif
+constexpr int kRegisterBytes = COLEARN_REGISTER_BYTES;
+constexpr int kRegistersPerLine = 64 / kRegisterBytes;
+
+template <class T>
+struct Register {
+  static constexpr int kLanes = static_cast<int>(kRegisterBytes / sizeof(T));
+  typedef T Vector __attribute__((vector_size(COLEARN_REGISTER_BYTES)));
 };
 
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
 #else
-constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers
+constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers (AVX)
 #endif
 
 /// What a column of W_j is aligned to: W's storage is Eigen's (EIGEN_DEFAULT_ALIGN_BYTES:
@@ -46,11 +67,12 @@ constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16
 constexpr std::size_t kColumnAlignment =
     EIGEN_DEFAULT_ALIGN_BYTES >= 64 ? 64 : (EIGEN_DEFAULT_ALIGN_BYTES > 0 ? EIGEN_DEFAULT_ALIGN_BYTES : sizeof(float));
 
-template <class T, int kVectors, bool kUpdate, bool kForward>
+template <class T, int kLines, bool kUpdate, bool kForward>
 inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z,
                            const T* b) {
-  using V = typename CacheLine<T>::Vector;
-  constexpr int kLanes = CacheLine<T>::kLanes;
+  using V = typename Register<T>::Vector;
+  constexpr int kLanes = Register<T>::kLanes;
+  constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors], delta_block[kVectors];
   for (int r = 0; r < kVectors; ++r) {
     if constexpr (kForward) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
@@ -61,7 +83,7 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T a_c = kUpdate ? a[c] : T(0);
     const T b_c = kForward ? b[c] : T(0);
-#pragma GCC unroll 8
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       V v;
       std::memcpy(&v, w + r * kLanes, sizeof(V));
@@ -110,11 +132,12 @@ void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, co
 // xs[c * stride + i], so one column's p inputs are contiguous. A column whose p inputs
 // are all 0 is an exact no-op and may be left out of the list.
 
-template <class T, int kVectors, bool kForward>
+template <class T, int kLines, bool kForward>
 inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T* deltas, Index p, const T* xs,
                             Index stride, T* z, const T* b) {
-  using V = typename CacheLine<T>::Vector;
-  constexpr int kLanes = CacheLine<T>::kLanes;
+  using V = typename Register<T>::Vector;
+  constexpr int kLanes = Register<T>::kLanes;
+  constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors];
   if constexpr (kForward)
     for (int r = 0; r < kVectors; ++r) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
@@ -127,7 +150,7 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
     for (Index i = 0; i < p; ++i) {
       const T x_ic = x_c[i];
       const T* d = deltas + i * ld;
-#pragma GCC unroll 8
+#pragma GCC unroll 16
       for (int r = 0; r < kVectors; ++r) {
         V dv;
         std::memcpy(&dv, d + r * kLanes, sizeof(V));
@@ -172,18 +195,41 @@ void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delt
 /// eight i at a time in registers (stride a multiple of 8, the rows i >= p anything finite).
 template <class T>
 void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p, const T* b, T* q) {
-  typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
-  for (Index i0 = 0; i0 < p; i0 += 8) {
-    Eight acc{};
-    for (Index k = 0; k < n; ++k) {
-      const Index c = cols[k];
-      Eight x;
-      std::memcpy(&x, xs + c * stride + i0, sizeof(x));
-      acc = acc + x * b[c];
+  if constexpr (8 * sizeof(T) > static_cast<std::size_t>(kRegisterBytes)) {
+    // Eight T are wider than a register (double without AVX-512): the same lane-wise sums
+    // in 8 / kLanes registers.
+    using V = typename Register<T>::Vector;
+    constexpr int kLanes = Register<T>::kLanes;
+    constexpr int kParts = 8 / kLanes;
+    for (Index i0 = 0; i0 < p; i0 += 8) {
+      V acc[kParts] = {};
+      for (Index k = 0; k < n; ++k) {
+        const Index c = cols[k];
+        const T b_c = b[c];
+        for (int part = 0; part < kParts; ++part) {
+          V x;
+          std::memcpy(&x, xs + c * stride + i0 + part * kLanes, sizeof(x));
+          acc[part] = acc[part] + x * b_c;
+        }
+      }
+      T lanes[8];
+      std::memcpy(lanes, acc, sizeof(acc));
+      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
     }
-    T lanes[8];
-    std::memcpy(lanes, &acc, sizeof(acc));
-    for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+  } else {
+    typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
+    for (Index i0 = 0; i0 < p; i0 += 8) {
+      Eight acc{};
+      for (Index k = 0; k < n; ++k) {
+        const Index c = cols[k];
+        Eight x;
+        std::memcpy(&x, xs + c * stride + i0, sizeof(x));
+        acc = acc + x * b[c];
+      }
+      T lanes[8];
+      std::memcpy(lanes, &acc, sizeof(acc));
+      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+    }
   }
 }
 
