@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <map>
 #include <iostream>
 #include <cstdlib>
 #include <random>
@@ -186,8 +187,10 @@ struct Options {
   long pretrain_samples = 60000;  // timed pretraining samples (0: none)
   long warmup = 300;              // untimed fine-tuning samples before the timed ones
   std::vector<std::string> variants{"float", "float_skip", "double", "double_skip"};
-  std::vector<long> hidden{150, 100, 50};
-  long train_limit = 0;   // use only the first N training images (0: all)
+  /// The networks measured, one after another: --hidden 150,100,50/464,304,160.
+  std::vector<std::vector<long>> nets{{150, 100, 50}};
+  /// The training-set sizes measured: use only the first N training images (0: all).
+  std::vector<long> train_limits{0};
   long deferred_rank = 0;  // update: deferred's P (0: the learner's default)
   std::string name = "colearn_collab";
   std::uint64_t seed = 1;
@@ -221,9 +224,20 @@ Options parse(int argc, char** argv) {
     else if (a == "--warmup") o.warmup = std::stol(value());
     else if (a == "--variants") o.variants = split_list(value());
     else if (a == "--hidden") {
-      o.hidden.clear();
-      for (const std::string& h : split_list(value())) o.hidden.push_back(std::stol(h));
-    } else if (a == "--train-limit") o.train_limit = std::stol(value());
+      o.nets.clear();
+      const std::string text = value();
+      std::size_t start = 0;
+      while (start <= text.size()) {  // nets separated by '/'
+        const std::size_t slash = std::min(text.find('/', start), text.size());
+        std::vector<long> net;
+        for (const std::string& h : split_list(text.substr(start, slash - start))) net.push_back(std::stol(h));
+        o.nets.push_back(net);
+        start = slash + 1;
+      }
+    } else if (a == "--train-limit") {
+      o.train_limits.clear();
+      for (const std::string& n : split_list(value())) o.train_limits.push_back(std::stol(n));
+    }
     else if (a == "--deferred-rank") o.deferred_rank = std::stol(value());
     else if (a == "--name") o.name = value();
     else if (a == "--seed") o.seed = std::stoull(value());
@@ -231,10 +245,13 @@ Options parse(int argc, char** argv) {
     else if (a == "--help" || a == "-h") {
       std::cout << "collab_bench [--mnist DIR] [--samples N] [--pretrain-samples N] [--warmup N]\n"
                    "             [--variants float,float_skip,double,double_skip,float_fast,float_fast_deferred,...]\n"
-                   "             [--hidden 150,100,50] [--train-limit N] [--deferred-rank P]\n"
+                   "             [--hidden 150,100,50[/464,304,160...]] [--train-limit N[,N...]] [--deferred-rank P]\n"
                    "             [--name NAME] [--seed S] [--no-bound]\n"
                    "A variant is float or double, then any of _skip (skip_zero_inputs), _fast (kernels: fast),\n"
-                   "_deferred (update: deferred). MNIST: --mnist DIR, else $COLEARN_DATA_DIR/mnist, else\n"
+                   "_deferred (update: deferred). Several nets (--hidden A/B) or training-set sizes\n"
+                   "(--train-limit N,M; 0 = all) are measured one after another, every variant on each,\n"
+                   "the names then ending in _h<net> and _n<size>, and the bound line printed per net.\n"
+                   "MNIST: --mnist DIR, else $COLEARN_DATA_DIR/mnist, else\n"
                    "<source>/data/mnist; without it a synthetic set (every name says so).\n";
       std::exit(0);
     } else {
@@ -242,9 +259,14 @@ Options parse(int argc, char** argv) {
     }
   }
   for (const auto& v : o.variants) parse_variant(v);  // refuses an unknown one before any work
-  if (o.hidden.empty()) throw std::runtime_error("--hidden needs at least one layer size");
-  for (long h : o.hidden)
-    if (h < 1) throw std::runtime_error("--hidden: layer sizes must be positive");
+  for (const auto& net : o.nets) {
+    if (net.empty()) throw std::runtime_error("--hidden: every net needs at least one layer size (nets: A/B)");
+    for (long h : net)
+      if (h < 1) throw std::runtime_error("--hidden: layer sizes must be positive");
+  }
+  if (o.train_limits.empty()) throw std::runtime_error("--train-limit needs a value");
+  for (long n : o.train_limits)
+    if (n < 0) throw std::runtime_error("--train-limit: sizes must be >= 0 (0: all)");
   return o;
 }
 
@@ -252,6 +274,7 @@ constexpr long kInputs = 784, kClasses = 10;
 
 /// Bytes of weights as the learner stores them (W_j rows padded to a cache line).
 struct Traffic {
+  long weights = 0;         // number of weights (biases included, no padding)
   double weight_bytes = 0;  // all weights once
   double hidden_bytes = 0;  // W_1..W_m
 };
@@ -263,10 +286,12 @@ Traffic traffic(const std::vector<long>& hidden, std::size_t scalar) {
   for (long h : hidden) {
     const long ld = (h + pad - 1) / pad * pad;
     t.hidden_bytes += static_cast<double>(ld * (fan_in + 1) * static_cast<long>(scalar));
+    t.weights += h * (fan_in + 1) + kClasses * (h + 1);
     t.weight_bytes += static_cast<double>((ld * (fan_in + 1) + kClasses * (h + 1)) * static_cast<long>(scalar));
     fan_in = h;
   }
   t.weight_bytes += static_cast<double>(kClasses * (m * kClasses + 1) * static_cast<long>(scalar));
+  t.weights += kClasses * (m * kClasses + 1);
   return t;
 }
 
@@ -354,6 +379,55 @@ std::string join(const std::vector<double>& v, const char* f) {
   return s;
 }
 
+/// Pretraining (if asked) then fine-tuning of one variant on `hidden`, the first n_train
+/// training images; prints the variant's lines.
+void run_variant(colearn::host::PluginRegistry& registry, const colearn::host::PluginRecord& learner_record,
+                 const colearn::HostContext& context, const colearn::ActivationPtr& sigmoid, const Options& opt,
+                 const Mnist& data, const std::vector<long>& hidden, std::size_t n_train, const std::string& name,
+                 const Variant& variant, Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  std::map<std::string, colearn::ParamValue> given{
+      {"hidden", std::vector<std::int64_t>(hidden.begin(), hidden.end())},
+      {"precision", std::string(variant.use_double ? "double" : "float")},
+      {"skip_zero_inputs", variant.skip},
+      {"kernels", std::string(variant.fast ? "fast" : "reference")},
+      {"hidden_activation", std::vector<colearn::ActivationPtr>{sigmoid}},
+      {"output_activation", sigmoid},
+      {"collab_activation", sigmoid}};
+  if (variant.deferred) {
+    given["update"] = std::string("deferred");
+    if (opt.deferred_rank > 0) given["deferred_rank"] = static_cast<std::int64_t>(opt.deferred_rank);
+  }
+  auto learner =
+      registry.create<colearn::Learner>(learner_record, colearn::make_params(learner_record.params, given), context);
+  learner->setup(colearn::ProblemShape{kInputs, kClasses, 0, static_cast<int>(kClasses)}, opt.seed);
+  const std::size_t outputs = learner->output_names().size();
+  Eigen::VectorXd diag(static_cast<Eigen::Index>(learner->diagnostics().size()));
+  std::mt19937_64 rng(opt.seed + 1);
+
+  if (opt.pretrain_samples > 0) {
+    const auto order = make_order(n_train, static_cast<std::size_t>(opt.pretrain_samples), rng);
+    learner->begin_phase("pretrain");
+    const PhaseStats st = train(*learner, data.train, order, 0, order.size(), x, y, diag, outputs);
+    const auto acc = accuracy(*learner, data.test, x, y, outputs);
+    std::cout << fmt::format("{}_pt samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
+    std::cout << fmt::format("#   {}_pt: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
+                             "bound_active={} min_margin={} nonfinite={}\n",
+                             name, order.size(), st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
+                             join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
+  }
+  const auto order = make_order(n_train, static_cast<std::size_t>(opt.samples + opt.warmup), rng);
+  learner->begin_phase("finetune");
+  train(*learner, data.train, order, 0, static_cast<std::size_t>(opt.warmup), x, y, diag, outputs);
+  const PhaseStats st =
+      train(*learner, data.train, order, static_cast<std::size_t>(opt.warmup), order.size(), x, y, diag, outputs);
+  const auto acc = accuracy(*learner, data.test, x, y, outputs);
+  std::cout << fmt::format("{}_ft samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
+  std::cout << fmt::format("#   {}_ft: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
+                           "bound_active={} min_margin={} nonfinite={}\n",
+                           name, opt.samples, st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
+                           join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -370,77 +444,45 @@ int main(int argc, char** argv) try {
   const colearn::ActivationPtr sigmoid = registry.create_shared<colearn::Activation>(
       registry.require(colearn::PluginKind::Activation, "sigmoid"), colearn::Params(), context);
 
-  std::string net = std::to_string(kInputs);
-  for (long h : opt.hidden) net += "-" + std::to_string(h);
-  std::cout << fmt::format("# collab_bench: {} | net {} (+{} heads +collab) | train images {} | samples ft={} pt={} "
-                           "warmup={} | plugin {}\n",
-                           data.source, net, opt.hidden.size(),
-                           opt.train_limit > 0 ? std::min<long>(opt.train_limit, data.train.count) : data.train.count,
-                           opt.samples, opt.pretrain_samples, opt.warmup, learner_record.path);
   Eigen::VectorXd x(kInputs), y(kClasses);
-  for (const std::string& variant_name : opt.variants) {
-    const Variant variant = parse_variant(variant_name);
-    std::map<std::string, colearn::ParamValue> given{
-        {"hidden", std::vector<std::int64_t>(opt.hidden.begin(), opt.hidden.end())},
-        {"precision", std::string(variant.use_double ? "double" : "float")},
-        {"skip_zero_inputs", variant.skip},
-        {"kernels", std::string(variant.fast ? "fast" : "reference")},
-        {"hidden_activation", std::vector<colearn::ActivationPtr>{sigmoid}},
-        {"output_activation", sigmoid},
-        {"collab_activation", sigmoid}};
-    if (variant.deferred) {
-      given["update"] = std::string("deferred");
-      if (opt.deferred_rank > 0) given["deferred_rank"] = static_cast<std::int64_t>(opt.deferred_rank);
+  const bool many_nets = opt.nets.size() > 1, many_sizes = opt.train_limits.size() > 1;
+  for (const std::vector<long>& hidden : opt.nets) {
+    std::string net = std::to_string(kInputs), net_tag;
+    for (long h : hidden) {
+      net += "-" + std::to_string(h);
+      net_tag += (net_tag.empty() ? "" : "-") + std::to_string(h);
     }
-    auto learner = registry.create<colearn::Learner>(learner_record, colearn::make_params(learner_record.params, given),
-                                                     context);
-    learner->setup(colearn::ProblemShape{kInputs, kClasses, 0, static_cast<int>(kClasses)}, opt.seed);
-    const std::size_t outputs = learner->output_names().size();
-    Eigen::VectorXd diag(static_cast<Eigen::Index>(learner->diagnostics().size()));
-    std::mt19937_64 rng(opt.seed + 1);
-    const std::string name = opt.name + "_" + variant.name + tag;
-    const std::size_t n_train = static_cast<std::size_t>(
-        opt.train_limit > 0 ? std::min<long>(opt.train_limit, data.train.count) : data.train.count);
-
-    if (opt.pretrain_samples > 0) {
-      const auto order = make_order(n_train, static_cast<std::size_t>(opt.pretrain_samples), rng);
-      learner->begin_phase("pretrain");
-      const PhaseStats st = train(*learner, data.train, order, 0, order.size(), x, y, diag, outputs);
-      const auto acc = accuracy(*learner, data.test, x, y, outputs);
-      std::cout << fmt::format("{}_pt samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
-      std::cout << fmt::format("#   {}_pt: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
-                               "bound_active={} min_margin={} nonfinite={}\n",
-                               name, order.size(), st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
-                               join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
+    const Traffic float_traffic = traffic(hidden, sizeof(float));
+    for (const long train_limit : opt.train_limits) {
+      const std::size_t n_train = static_cast<std::size_t>(
+          train_limit > 0 ? std::min<long>(train_limit, data.train.count) : data.train.count);
+      std::cout << fmt::format("# collab_bench: {} | net {} (+{} heads +collab; {} weights, {:.0f} KB as float) | "
+                               "train images {} | samples ft={} pt={} warmup={} | plugin {}\n",
+                               data.source, net, hidden.size(), float_traffic.weights,
+                               float_traffic.weight_bytes / 1024, n_train, opt.samples, opt.pretrain_samples,
+                               opt.warmup, learner_record.path);
+      const std::string suffix = (many_nets ? "_h" + net_tag : std::string()) +
+                                 (many_sizes ? "_n" + std::to_string(n_train) : std::string());
+      for (const std::string& variant_name : opt.variants)
+        run_variant(registry, learner_record, context, sigmoid, opt, data, hidden, n_train,
+                    opt.name + "_" + variant_name + suffix + tag, parse_variant(variant_name), x, y);
     }
-    const auto order = make_order(n_train, static_cast<std::size_t>(opt.samples + opt.warmup), rng);
-    learner->begin_phase("finetune");
-    train(*learner, data.train, order, 0, static_cast<std::size_t>(opt.warmup), x, y, diag, outputs);
-    const PhaseStats st = train(*learner, data.train, order, static_cast<std::size_t>(opt.warmup), order.size(), x, y,
-                                diag, outputs);
-    const auto acc = accuracy(*learner, data.test, x, y, outputs);
-    std::cout << fmt::format("{}_ft samples_per_s={:.1f} test_acc={:.4f}\n", name, st.samples_per_s, acc.back());
-    std::cout << fmt::format("#   {}_ft: n={} cpu/wall={:.2f} test_acc(sub1..collab)={} mean_gain={} "
-                             "bound_active={} min_margin={} nonfinite={}\n",
-                             name, opt.samples, st.cpu_over_wall, join(acc, "{:.4f}"), join(st.gain_mean, "{:.4g}"),
-                             join(st.active_share, "{:.3f}"), join(st.margin_min, "{:.3f}"), st.nonfinite);
-  }
-
-  if (opt.bound) {
-    for (const std::size_t scalar : {sizeof(float), sizeof(double)}) {
-      const Traffic t = traffic(opt.hidden, scalar);
-      const double bw = scalar == sizeof(float) ? stream_bandwidth<float>(t.weight_bytes)
-                                                : stream_bandwidth<double>(t.weight_bytes);
-      // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads
-      // W_j (frozen) and reads+writes the heads and the collaborative layer.
-      const double ft_bytes = 2.0 * t.weight_bytes;
-      const double pt_bytes = t.hidden_bytes + 2.0 * (t.weight_bytes - t.hidden_bytes);
-      std::cout << fmt::format(
-          "# bound {}: weights {:.0f} KB, read+write stream over that size {:.1f} GB/s (best of 15); "
-          "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain moves {:.0f} KB/sample -> bound {:.0f} "
-          "samples/s (compare the dense lines above)\n",
-          scalar == 4 ? "float" : "double", t.weight_bytes / 1024, bw / 1e9, ft_bytes / 1024, bw / ft_bytes,
-          pt_bytes / 1024, bw / pt_bytes);
+    if (opt.bound) {
+      for (const std::size_t scalar : {sizeof(float), sizeof(double)}) {
+        const Traffic t = traffic(hidden, scalar);
+        const double bw = scalar == sizeof(float) ? stream_bandwidth<float>(t.weight_bytes)
+                                                  : stream_bandwidth<double>(t.weight_bytes);
+        // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads
+        // W_j (frozen) and reads+writes the heads and the collaborative layer.
+        const double ft_bytes = 2.0 * t.weight_bytes;
+        const double pt_bytes = t.hidden_bytes + 2.0 * (t.weight_bytes - t.hidden_bytes);
+        std::cout << fmt::format(
+            "# bound {} net {}: weights {:.0f} KB, read+write stream over that size {:.1f} GB/s (best of 15); "
+            "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain moves {:.0f} KB/sample -> bound "
+            "{:.0f} samples/s (compare the dense lines above)\n",
+            scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, bw / 1e9, ft_bytes / 1024, bw / ft_bytes,
+            pt_bytes / 1024, bw / pt_bytes);
+      }
     }
   }
   return 0;
