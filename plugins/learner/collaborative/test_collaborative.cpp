@@ -976,6 +976,46 @@ TEST_CASE("collaborative: update deferred equals the sequential laws within roun
   CHECK(max_rel_diff(deferred->weights("W1"), sequential->weights("W1")) > 0.0);  // really another rounding
 }
 
+TEST_CASE("collaborative: update deferred in float stays within float rounding of the sequential laws",
+          "[learner][collaborative][deferred]") {
+  const std::int64_t rank = GENERATE(4, 16);
+  INFO("deferred_rank " << rank);
+  const Problem p = random_problem(60, 30, 3, 0, 8, 0.5);
+  std::map<std::string, ParamValue> base{{"hidden", ints({17, 9})}, {"precision", std::string("float")}};
+  auto deferred_given = base;
+  deferred_given["update"] = std::string("deferred");
+  deferred_given["deferred_rank"] = rank;
+  auto sequential = make_core(base), deferred = make_core(deferred_given);
+  for (auto* learner : {sequential.get(), deferred.get()}) {
+    learner->setup(ProblemShape{30, 3, 0, 3}, 6);
+    learner->begin_phase("finetune");
+  }
+  VectorXd diag_s(sequential->diagnostics().size()), diag_d(deferred->diagnostics().size());
+  double worst = 0.0;
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    for (std::size_t k = 0; k < p.x.size(); ++k) {
+      REQUIRE(sequential->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_s) == StepStatus::Ok);
+      REQUIRE(deferred->step(TrainingSample(p.x[k], p.y[k], p.r[k]), diag_d) == StepStatus::Ok);
+      worst = std::max(worst, (diag_d - diag_s).cwiseAbs().maxCoeff() / std::max(1.0, diag_s.cwiseAbs().maxCoeff()));
+    }
+    sequential->end_epoch();
+    deferred->end_epoch();
+  }
+  INFO("largest relative difference of a diagnostic " << worst);
+  // 120 steps of float: the two orders differ by rounding only (measured: 2e-7 in the
+  // diagnostics, 6e-8 in the weights, a few float epsilons of 1.2e-7), 10x margin.
+  CHECK(worst < 2e-6);
+  double weights_gap = 0.0;
+  for (const char* w : {"W1", "W2", "V1", "V2", "Wn"}) {
+    INFO(w);
+    const double gap = max_rel_diff(deferred->weights(w), sequential->weights(w));
+    weights_gap = std::max(weights_gap, gap);
+    CHECK(gap < 1e-6);
+  }
+  INFO("largest relative difference of a weight " << weights_gap);
+  CHECK(max_rel_diff(deferred->weights("W1"), sequential->weights("W1")) > 0.0);  // really another rounding
+}
+
 TEST_CASE("collaborative: update deferred with rank 1 is the sequential path bit for bit",
           "[learner][collaborative][deferred]") {
   const std::string precision = GENERATE(as<std::string>{}, "float", "double");
