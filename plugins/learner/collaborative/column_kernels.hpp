@@ -145,7 +145,8 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
     const Index c = cols[k];
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T* x_c = xs + c * stride;
-    V v[kVectors];
+    V v[kVectors];  // whole loops over r unrolled, so that v stays in registers
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) std::memcpy(&v[r], w + r * kLanes, sizeof(V));
     for (Index i = 0; i < p; ++i) {
       const T x_ic = x_c[i];
@@ -157,6 +158,7 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
         v[r] = v[r] + dv * x_ic;
       }
     }
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       std::memcpy(w + r * kLanes, &v[r], sizeof(V));
       if constexpr (kForward) z_block[r] = z_block[r] + v[r] * b[c];
