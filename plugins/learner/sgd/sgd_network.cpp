@@ -63,6 +63,15 @@ class DenseNetwork final : public Network {
   std::vector<std::int64_t> widths() const;
   void forward();
   void apply_accumulated(Scalar samples);
+  /// update: deferred: W_1 += sum_i d_i x_i^T over the p pending updates, column by column
+  /// (one pass over `weight`), in the order i = 0..p-1 within each element's sum.
+  void apply_deferred(Matrix& weight) const;
+  /// W_1 with the pending updates applied, the network left as it is.
+  Matrix effective_first_weight() const {
+    Matrix weight = layers_.front().weight;
+    apply_deferred(weight);
+    return weight;
+  }
 
   SgdSpec spec_;
   ProblemShape shape_;
@@ -73,13 +82,23 @@ class DenseNetwork final : public Network {
   Vector input_;   // a_0 = x in Scalar
   Vector target_;  // y in Scalar
   std::int64_t pending_ = 0;  // samples accumulated since the last update
+  // update: deferred (layer 1 only: backprop never reads W_1, so its update can wait): the
+  // p < P rank-1 updates d_i x_i^T not yet added to W_1, oldest first.
+  const bool deferred_;
+  const Eigen::Index rank_;
+  Eigen::Index deferred_count_ = 0;  // p
+  Matrix deferred_deltas_;           // n_1 x P: d_i = -lr delta_1 of pending sample i
+  Matrix deferred_inputs_;           // P x n_0: row i = a_0 of pending sample i (column c: x_0[c]..x_{P-1}[c])
+  Vector deferred_dots_;             // P: x_i . a_0 of the current forward
 };
 
 template <class Scalar>
 DenseNetwork<Scalar>::DenseNetwork(const SgdSpec& spec, const ProblemShape& shape, std::uint64_t seed)
     : spec_(spec),
       shape_(shape),
-      direct_update_(spec.batch_size == 1 && spec.momentum == 0.0 && spec.weight_decay == 0.0) {
+      direct_update_(spec.batch_size == 1 && spec.momentum == 0.0 && spec.weight_decay == 0.0),
+      deferred_(spec.deferred_update && direct_update_),
+      rank_(static_cast<Eigen::Index>(spec.deferred_rank)) {
   std::vector<Eigen::Index> widths;
   widths.push_back(shape.input_dim);
   widths.insert(widths.end(), spec.hidden.begin(), spec.hidden.end());
@@ -119,6 +138,11 @@ DenseNetwork<Scalar>::DenseNetwork(const SgdSpec& spec, const ProblemShape& shap
       if (spec.bias) layer.bias_velocity.setZero(fan_out);
     }
   }
+  if (deferred_) {
+    deferred_deltas_.setZero(widths[1], rank_);
+    deferred_inputs_.setZero(rank_, widths[0]);
+    deferred_dots_.setZero(rank_);
+  }
 }
 
 template <class Scalar>
@@ -135,6 +159,11 @@ void DenseNetwork<Scalar>::forward() {
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     Layer& layer = layers_[l];
     layer.pre_activation.noalias() = layer.weight * layer_input(l);
+    if (l == 0 && deferred_count_ > 0) {  // (W_1 + sum_i d_i x_i^T) a_0, W_1 as stored
+      const Eigen::Index p = deferred_count_;
+      deferred_dots_.head(p).noalias() = deferred_inputs_.topRows(p) * input_;
+      layer.pre_activation.noalias() += deferred_deltas_.leftCols(p) * deferred_dots_.head(p);
+    }
     if (spec_.bias) layer.pre_activation += layer.bias;
     layer.phi->value(layer.pre_activation, layer.activation);
   }
@@ -187,7 +216,16 @@ StepStatus DenseNetwork<Scalar>::step(const TrainingSample& sample, StepRecord& 
     for (std::size_t l = 0; l < layers_.size(); ++l) {
       Layer& layer = layers_[l];
       layer.scaled_delta = -step_size * layer.delta;
-      layer.weight.noalias() += layer.scaled_delta * layer_input(l).transpose();
+      if (l == 0 && deferred_) {
+        deferred_deltas_.col(deferred_count_) = layer.scaled_delta;
+        deferred_inputs_.row(deferred_count_) = input_.transpose();
+        if (++deferred_count_ == rank_) {
+          apply_deferred(layer.weight);
+          deferred_count_ = 0;
+        }
+      } else {
+        layer.weight.noalias() += layer.scaled_delta * layer_input(l).transpose();
+      }
       if (spec_.bias) layer.bias += layer.scaled_delta;
     }
   } else {
@@ -234,8 +272,20 @@ void DenseNetwork<Scalar>::apply_accumulated(Scalar samples) {
 }
 
 template <class Scalar>
+void DenseNetwork<Scalar>::apply_deferred(Matrix& weight) const {
+  const Eigen::Index p = deferred_count_;
+  if (p == 0) return;
+  for (Eigen::Index c = 0; c < weight.cols(); ++c)
+    weight.col(c).noalias() += deferred_deltas_.leftCols(p) * deferred_inputs_.col(c).head(p);
+}
+
+template <class Scalar>
 void DenseNetwork<Scalar>::flush_batch() {
   if (pending_ > 0) apply_accumulated(static_cast<Scalar>(pending_));
+  if (deferred_count_ > 0) {
+    apply_deferred(layers_.front().weight);
+    deferred_count_ = 0;
+  }
 }
 
 template <class Scalar>
@@ -261,11 +311,14 @@ void DenseNetwork<Scalar>::save(std::ostream& out) const {
       << "layers " << layers_.size() << "\n";
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const Layer& layer = layers_[l];
-    out << "layer " << (l + 1) << " in " << layer.weight.cols() << " out " << layer.weight.rows() << " activation "
+    // update: deferred: W_1 with its pending updates, as the flush would leave it (a copy:
+    // saving changes nothing).
+    const Matrix weight = l == 0 ? effective_first_weight() : layer.weight;
+    out << "layer " << (l + 1) << " in " << weight.cols() << " out " << weight.rows() << " activation "
         << layer.phi->describe() << " bias " << (spec_.bias ? 1 : 0) << "\n";
-    out << "W " << layer.weight.rows() << " " << layer.weight.cols() << "\n";
-    for (Eigen::Index i = 0; i < layer.weight.rows(); ++i) {
-      for (Eigen::Index j = 0; j < layer.weight.cols(); ++j) out << (j ? " " : "") << layer.weight(i, j);
+    out << "W " << weight.rows() << " " << weight.cols() << "\n";
+    for (Eigen::Index i = 0; i < weight.rows(); ++i) {
+      for (Eigen::Index j = 0; j < weight.cols(); ++j) out << (j ? " " : "") << weight(i, j);
       out << "\n";
     }
     out << "b " << layer.bias.size() << "\n";
@@ -293,8 +346,14 @@ void DenseNetwork<Scalar>::save_state(CheckpointWriter& out) const {
   for (std::size_t l = 0; l < layers_.size(); ++l) {
     const Layer& layer = layers_[l];
     const std::string prefix = fmt::format("layer{}.", l + 1);
-    out.put_matrix(prefix + "W", layer.weight);
+    out.put_matrix(prefix + "W", l == 0 ? effective_first_weight() : layer.weight);  // what a warm start loads
     out.put_matrix(prefix + "b", layer.bias);
+    if (l == 0 && deferred_) {  // resuming update: deferred bit for bit: W_1 as stored, its pending updates
+      out.put_matrix(prefix + "W_stored", layer.weight);
+      out.put_int(prefix + "W_pending", deferred_count_);
+      out.put_matrix(prefix + "W_pending_deltas", deferred_deltas_.leftCols(deferred_count_));
+      out.put_matrix(prefix + "W_pending_inputs", deferred_inputs_.topRows(deferred_count_));
+    }
     if (!direct_update_) {
       out.put_matrix(prefix + "W_gradient", layer.weight_gradient);
       out.put_matrix(prefix + "b_gradient", layer.bias_gradient);
@@ -330,7 +389,18 @@ void DenseNetwork<Scalar>::load_state(const CheckpointReader& in, StateScope sco
     const std::string prefix = fmt::format("layer{}.", l + 1);
     in.get_matrix(prefix + "W", layer.weight);
     in.get_matrix(prefix + "b", layer.bias);
+    if (l == 0) deferred_count_ = 0;  // a pending update of the replaced weights must not land on these
     if (scope != StateScope::Everything) continue;
+    if (l == 0 && deferred_ && in.has(prefix + "W_stored")) {
+      in.get_matrix(prefix + "W_stored", layer.weight);
+      const std::int64_t count = in.get_int(prefix + "W_pending");
+      if (count < 0 || count >= rank_)
+        in.fail(fmt::format("layer1.W has {} pending updates; this sgd learner applies them at deferred_rank {}",
+                            count, rank_));
+      deferred_count_ = static_cast<Eigen::Index>(count);
+      in.get_matrix(prefix + "W_pending_deltas", deferred_deltas_.leftCols(deferred_count_));
+      in.get_matrix(prefix + "W_pending_inputs", deferred_inputs_.topRows(deferred_count_));
+    }
     if (!direct_update_) {
       in.get_matrix(prefix + "W_gradient", layer.weight_gradient);
       in.get_matrix(prefix + "b_gradient", layer.bias_gradient);

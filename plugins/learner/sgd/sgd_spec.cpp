@@ -45,6 +45,15 @@ ParamSpecs sgd_param_specs() {
           .min(0.0)
           .max(1.0, true),
       ParamSpec::real("weight_decay", 0.0, "L2 penalty: g <- g + weight_decay w (weights and biases)").min(0.0),
+      ParamSpec::string("update", "sequential",
+                        "sequential: W_1 updated after every sample; deferred: W_1's last deferred_rank rank-1 "
+                        "updates kept pending, each forward from the stored W_1 plus their dot products, applied "
+                        "as one rank-P pass (same mathematics, other rounding; batch_size 1 without momentum or "
+                        "weight decay only)")
+          .one_of({"sequential", "deferred"}),
+      ParamSpec::integer("deferred_rank", 8, "P of update: deferred: rank-1 updates of W_1 applied per pass")
+          .min(1)
+          .max(64),
   };
 }
 
@@ -92,6 +101,12 @@ SgdSpec SgdSpec::from_params(const Params& params) {
   if (!(spec.momentum >= 0.0 && spec.momentum < 1.0)) throw ConfigError("momentum", "a number in [0, 1)");
   spec.weight_decay = params.get_real("weight_decay");
   if (!(spec.weight_decay >= 0.0)) throw ConfigError("weight_decay", "a number >= 0");
+  spec.deferred_update = params.get_string("update") == "deferred";
+  spec.deferred_rank = params.get_int("deferred_rank");
+  if (spec.deferred_update && (spec.batch_size != 1 || spec.momentum != 0.0 || spec.weight_decay != 0.0))
+    throw ConfigError("update", fmt::format("deferred needs the per-sample path: batch_size 1, momentum 0 and "
+                                            "weight_decay 0 (got batch_size {}, momentum {}, weight_decay {})",
+                                            spec.batch_size, spec.momentum, spec.weight_decay));
   return spec;
 }
 

@@ -49,6 +49,10 @@ struct SgdSpec {
   Precision precision = Precision::Float;
   double momentum = 0.0;      // in [0, 1): v <- momentum v + g, w <- w - lr v (PyTorch's SGD)
   double weight_decay = 0.0;  // >= 0: g <- g + weight_decay w (weights and biases, as PyTorch)
+  /// update: deferred (per-sample path only): W_1's rank-1 updates kept pending, deferred_rank
+  /// at a time, each forward from the stored W_1 plus their dot products (README.md).
+  bool deferred_update = false;
+  std::int64_t deferred_rank = 8;
 
   /// Reads and cross-checks `params` (declared by sgd_param_specs()). Throws ConfigError
   /// naming the parameter when a rule across parameters is broken.

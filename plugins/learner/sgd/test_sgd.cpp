@@ -278,6 +278,13 @@ TEST_CASE("sgd: cross-parameter rules are ConfigErrors naming the parameter", "[
   CHECK_THROWS_AS(make_sgd({{"momentum", 1.0}}), colearn::ConfigError);
   CHECK_THROWS_AS(make_sgd({{"hidden", widths({150, 0})}}), colearn::ConfigError);
   CHECK_THROWS_AS(make_sgd({{"init", std::string("xavier")}}), colearn::ConfigError);
+  try {
+    make_sgd({{"update", std::string("deferred")}, {"batch_size", std::int64_t{4}}});
+    FAIL("update deferred with mini-batches was accepted");
+  } catch (const colearn::ConfigError& e) {
+    CHECK(e.param() == "update");
+    CHECK_THAT(e.what(), Catch::Contains("batch_size 4"));
+  }
 }
 
 TEST_CASE("sgd: problems it cannot serve and wrong sizes are clear errors", "[sgd]") {
@@ -567,6 +574,7 @@ TEST_CASE("sgd: step and predict allocate nothing", "[sgd][alloc]") {
       {"mini-batch with momentum and weight decay",
        {{"batch_size", std::int64_t{4}}, {"momentum", 0.9}, {"weight_decay", 1e-4}}},
       {"squared error", {{"loss", std::string("squared_error")}, {"bias", false}}},
+      {"per-sample float, update deferred", {{"update", std::string("deferred")}, {"deferred_rank", std::int64_t{6}}}},
   };
   for (const Case& c : cases) {
     DYNAMIC_SECTION(c.name) {
@@ -640,6 +648,9 @@ TEST_CASE("sgd: a saved state continues training bit for bit", "[sgd][checkpoint
       // 23 steps into batches of 4: three samples are pending in the saved state.
       {"mid-batch with momentum and weight decay",
        {{"hidden", widths({9})}, {"batch_size", std::int64_t{4}}, {"momentum", 0.9}, {"weight_decay", 1e-3}}},
+      // 23 steps at rank 5: three updates of W_1 are pending in the saved state.
+      {"update deferred, W_1 updates pending",
+       {{"hidden", widths({12, 6})}, {"update", std::string("deferred")}, {"deferred_rank", std::int64_t{5}}}},
   };
   for (const Case& c : cases) {
     DYNAMIC_SECTION(c.name) {
@@ -735,4 +746,91 @@ TEST_CASE("sgd: a state of another shape, precision or learner is refused with b
     CHECK_THROWS_WITH(other->load_state(colearn::CheckpointReader(out.bytes(), "x.ckpt"), colearn::StateScope::Weights),
                       Catch::Matchers::Contains("x.ckpt: written by the learner 'collaborative', not by sgd"));
   }
+}
+
+// --- update: deferred ----------------------------------------------------------------------
+
+namespace {
+
+/// Steps over a fixed stream (two epochs of 60 samples on 7-12-6-3); every step's
+/// diagnostics, a prediction every 7 steps (updates pending), and the saved weights.
+struct DeferredRun {
+  std::vector<VectorXd> diagnostics;
+  std::vector<MatrixXd> predictions;
+  std::string saved;
+};
+
+DeferredRun run_sgd(std::map<std::string, ParamValue> given) {
+  auto learner = make_sgd(std::move(given));
+  learner->setup(shape(7, 3), 4);
+  DeferredRun run;
+  VectorXd d(2);
+  MatrixXd out(3, 1);
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    SampleStream stream(21);
+    for (int k = 0; k < 60; ++k) {
+      REQUIRE(stream.feed(*learner, d) == StepStatus::Ok);
+      run.diagnostics.push_back(d);
+      if (k % 7 == 3) {
+        learner->predict(VectorXd::Constant(7, 0.3), out);
+        run.predictions.push_back(out);
+      }
+    }
+    learner->end_epoch();
+  }
+  run.saved = saved_text(*learner);
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("sgd: update deferred equals the per-sample path within rounding", "[sgd][deferred]") {
+  const std::int64_t rank = GENERATE(2, 5, 16);
+  INFO("deferred_rank " << rank);
+  const std::map<std::string, ParamValue> base{{"hidden", widths({12, 6})}, {"precision", std::string("double")},
+                                               {"learning_rate", 0.5}};
+  auto deferred = base;
+  deferred["update"] = std::string("deferred");
+  deferred["deferred_rank"] = rank;
+  const DeferredRun a = run_sgd(base), b = run_sgd(deferred);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.diagnostics.size(); ++i)
+    worst = std::max(worst, ((b.diagnostics[i] - a.diagnostics[i]).cwiseAbs().array() /
+                             a.diagnostics[i].cwiseAbs().array().max(1.0)).maxCoeff());
+  for (std::size_t i = 0; i < a.predictions.size(); ++i)
+    worst = std::max(worst, (b.predictions[i] - a.predictions[i]).cwiseAbs().maxCoeff());
+  const VectorXd ta = parse_saved(a.saved).flat(), tb = parse_saved(b.saved).flat();
+  const double weights = (tb - ta).cwiseAbs().maxCoeff() / std::max(1.0, ta.cwiseAbs().maxCoeff());
+  INFO("largest relative difference: diagnostics and predictions " << worst << ", weights " << weights);
+  CHECK(worst < 1e-12);
+  CHECK(weights < 1e-12);
+  CHECK(a.saved != b.saved);  // really another rounding
+}
+
+TEST_CASE("sgd: update deferred is deterministic and predict or save change nothing", "[sgd][deferred]") {
+  const std::string precision = GENERATE(as<std::string>{}, "float", "double");
+  INFO(precision);
+  const std::map<std::string, ParamValue> given{{"hidden", widths({12, 6})}, {"precision", precision},
+                                                {"update", std::string("deferred")},
+                                                {"deferred_rank", std::int64_t{4}}};
+  const DeferredRun a = run_sgd(given), b = run_sgd(given);
+  CHECK(a.diagnostics == b.diagnostics);
+  CHECK(a.predictions == b.predictions);
+  CHECK(a.saved == b.saved);
+  // The same stream without the predictions in between: the same numbers.
+  auto learner = make_sgd(given);
+  learner->setup(shape(7, 3), 4);
+  VectorXd d(2);
+  std::vector<VectorXd> diagnostics;
+  for (int epoch = 0; epoch < 2; ++epoch) {
+    SampleStream stream(21);
+    for (int k = 0; k < 60; ++k) {
+      REQUIRE(stream.feed(*learner, d) == StepStatus::Ok);
+      diagnostics.push_back(d);
+      if (k % 11 == 5) (void)saved_text(*learner);
+    }
+    learner->end_epoch();
+  }
+  CHECK(diagnostics == a.diagnostics);
+  CHECK(saved_text(*learner) == a.saved);
 }
