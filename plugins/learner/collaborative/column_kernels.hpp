@@ -55,9 +55,20 @@ struct Register {
 
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
+constexpr int kMaxForwardLines = 8;  // a forward-only pass: 8 z
 #else
 constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers (AVX)
+constexpr int kMaxForwardLines = 6;  // a forward-only pass keeps no delta: 6 x 2 ymm of z
 #endif
+
+/// Cache lines in the next block of rows when `lines` are left and a block holds at most
+/// `most`: as even as that allows (10 lines, at most 6: 5 + 5). Each row's z is one chain
+/// of FMAs over the columns, so a block of more lines keeps more independent chains in
+/// flight per column; the blocking never changes the operations on an element.
+inline Index block_lines(Index lines, Index most) {
+  const Index blocks = (lines + most - 1) / most;
+  return (lines + blocks - 1) / blocks;
+}
 
 /// What a column of W_j is aligned to: W's storage is Eigen's (EIGEN_DEFAULT_ALIGN_BYTES:
 /// 16 for SSE2, 32 for AVX, 64 for AVX-512 builds) and every column starts a whole number
@@ -105,9 +116,10 @@ template <class T, bool kUpdate, bool kForward>
 void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z, const T* b) {
   constexpr Index kLanes = CacheLine<T>::kLanes;
   for (Index r0 = 0; r0 < ld;) {
-    // The largest block that fits: one sweep over the columns for W_j of up to
-    // kMaxBlockVectors cache lines of rows (W_1 of 150 float units: 8 + 2).
-    const Index vectors = std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors);
+    // One sweep over the columns per block of rows: up to kMaxBlockVectors cache lines
+    // when updating, kMaxForwardLines for a forward alone.
+    const Index vectors = kUpdate ? std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors)
+                                  : block_lines((ld - r0) / kLanes, kMaxForwardLines);
     T* w = W + r0;
     const T* d = kUpdate ? delta + r0 : nullptr;
     T* zr = kForward ? z + r0 : nullptr;
