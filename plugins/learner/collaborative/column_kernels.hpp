@@ -24,19 +24,51 @@ using Eigen::Index;
 // and two FMAs, nothing else (z and delta are not reloaded per column). The order of the
 // operations on each element is the same as column by column, so the numbers are too.
 
-/// One cache line of T as a GCC/Clang vector (a zmm register with AVX-512; the compiler
-/// splits it into narrower registers elsewhere).
+/// One cache line of T: the rows of W_j go in whole cache lines.
 template <class T>
 struct CacheLine {
   static constexpr int kLanes = static_cast<int>(64 / sizeof(T));
-  typedef T Vector __attribute__((vector_size(64)));
+};
+
+// The widest vector register of the build, as a GCC/Clang vector type: a zmm with AVX-512,
+// a ymm with AVX (the portable x86-64-v3 build), an xmm otherwise. The kernels hold a
+// cache line as 64 / kRegisterBytes of them. (A 64-byte vector type on a build without
+// AVX-512 is split by the compiler's generic lowering, which builds every broadcast of a
+// scalar through the stack: 16 scalar stores and a reload per column, a store-forwarding
+// stall that made the pass ~10x slower on the portable build. The operations per element
+// are lane-wise, so the register width does not change a single bit.)
+#if defined(__AVX512F__)
+#define COLEARN_REGISTER_BYTES 64
+#elif defined(__AVX__)
+#define COLEARN_REGISTER_BYTES 32
+#else
+#define COLEARN_REGISTER_BYTES 16
+#endif
+constexpr int kRegisterBytes = COLEARN_REGISTER_BYTES;
+constexpr int kRegistersPerLine = 64 / kRegisterBytes;
+
+template <class T>
+struct Register {
+  static constexpr int kLanes = static_cast<int>(kRegisterBytes / sizeof(T));
+  typedef T Vector __attribute__((vector_size(COLEARN_REGISTER_BYTES)));
 };
 
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
+constexpr int kMaxForwardLines = 8;  // a forward-only pass: 8 z
 #else
-constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers
+constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers (AVX)
+constexpr int kMaxForwardLines = 6;  // a forward-only pass keeps no delta: 6 x 2 ymm of z
 #endif
+
+/// Cache lines in the next block of rows when `lines` are left and a block holds at most
+/// `most`: as even as that allows (10 lines, at most 6: 5 + 5). Each row's z is one chain
+/// of FMAs over the columns, so a block of more lines keeps more independent chains in
+/// flight per column; the blocking never changes the operations on an element.
+inline Index block_lines(Index lines, Index most) {
+  const Index blocks = (lines + most - 1) / most;
+  return (lines + blocks - 1) / blocks;
+}
 
 /// What a column of W_j is aligned to: W's storage is Eigen's (EIGEN_DEFAULT_ALIGN_BYTES:
 /// 16 for SSE2, 32 for AVX, 64 for AVX-512 builds) and every column starts a whole number
@@ -46,11 +78,12 @@ constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16
 constexpr std::size_t kColumnAlignment =
     EIGEN_DEFAULT_ALIGN_BYTES >= 64 ? 64 : (EIGEN_DEFAULT_ALIGN_BYTES > 0 ? EIGEN_DEFAULT_ALIGN_BYTES : sizeof(float));
 
-template <class T, int kVectors, bool kUpdate, bool kForward>
+template <class T, int kLines, bool kUpdate, bool kForward>
 inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z,
                            const T* b) {
-  using V = typename CacheLine<T>::Vector;
-  constexpr int kLanes = CacheLine<T>::kLanes;
+  using V = typename Register<T>::Vector;
+  constexpr int kLanes = Register<T>::kLanes;
+  constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors], delta_block[kVectors];
   for (int r = 0; r < kVectors; ++r) {
     if constexpr (kForward) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
@@ -61,7 +94,7 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T a_c = kUpdate ? a[c] : T(0);
     const T b_c = kForward ? b[c] : T(0);
-#pragma GCC unroll 8
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       V v;
       std::memcpy(&v, w + r * kLanes, sizeof(V));
@@ -83,9 +116,10 @@ template <class T, bool kUpdate, bool kForward>
 void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z, const T* b) {
   constexpr Index kLanes = CacheLine<T>::kLanes;
   for (Index r0 = 0; r0 < ld;) {
-    // The largest block that fits: one sweep over the columns for W_j of up to
-    // kMaxBlockVectors cache lines of rows (W_1 of 150 float units: 8 + 2).
-    const Index vectors = std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors);
+    // One sweep over the columns per block of rows: up to kMaxBlockVectors cache lines
+    // when updating, kMaxForwardLines for a forward alone.
+    const Index vectors = kUpdate ? std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors)
+                                  : block_lines((ld - r0) / kLanes, kMaxForwardLines);
     T* w = W + r0;
     const T* d = kUpdate ? delta + r0 : nullptr;
     T* zr = kForward ? z + r0 : nullptr;
@@ -110,11 +144,12 @@ void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, co
 // xs[c * stride + i], so one column's p inputs are contiguous. A column whose p inputs
 // are all 0 is an exact no-op and may be left out of the list.
 
-template <class T, int kVectors, bool kForward>
+template <class T, int kLines, bool kForward>
 inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T* deltas, Index p, const T* xs,
                             Index stride, T* z, const T* b) {
-  using V = typename CacheLine<T>::Vector;
-  constexpr int kLanes = CacheLine<T>::kLanes;
+  using V = typename Register<T>::Vector;
+  constexpr int kLanes = Register<T>::kLanes;
+  constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors];
   if constexpr (kForward)
     for (int r = 0; r < kVectors; ++r) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
@@ -122,18 +157,20 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
     const Index c = cols[k];
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T* x_c = xs + c * stride;
-    V v[kVectors];
+    V v[kVectors];  // whole loops over r unrolled, so that v stays in registers
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) std::memcpy(&v[r], w + r * kLanes, sizeof(V));
     for (Index i = 0; i < p; ++i) {
       const T x_ic = x_c[i];
       const T* d = deltas + i * ld;
-#pragma GCC unroll 8
+#pragma GCC unroll 16
       for (int r = 0; r < kVectors; ++r) {
         V dv;
         std::memcpy(&dv, d + r * kLanes, sizeof(V));
         v[r] = v[r] + dv * x_ic;
       }
     }
+#pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       std::memcpy(w + r * kLanes, &v[r], sizeof(V));
       if constexpr (kForward) z_block[r] = z_block[r] + v[r] * b[c];
@@ -172,18 +209,41 @@ void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delt
 /// eight i at a time in registers (stride a multiple of 8, the rows i >= p anything finite).
 template <class T>
 void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p, const T* b, T* q) {
-  typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
-  for (Index i0 = 0; i0 < p; i0 += 8) {
-    Eight acc{};
-    for (Index k = 0; k < n; ++k) {
-      const Index c = cols[k];
-      Eight x;
-      std::memcpy(&x, xs + c * stride + i0, sizeof(x));
-      acc = acc + x * b[c];
+  if constexpr (8 * sizeof(T) > static_cast<std::size_t>(kRegisterBytes)) {
+    // Eight T are wider than a register (double without AVX-512): the same lane-wise sums
+    // in 8 / kLanes registers.
+    using V = typename Register<T>::Vector;
+    constexpr int kLanes = Register<T>::kLanes;
+    constexpr int kParts = 8 / kLanes;
+    for (Index i0 = 0; i0 < p; i0 += 8) {
+      V acc[kParts] = {};
+      for (Index k = 0; k < n; ++k) {
+        const Index c = cols[k];
+        const T b_c = b[c];
+        for (int part = 0; part < kParts; ++part) {
+          V x;
+          std::memcpy(&x, xs + c * stride + i0 + part * kLanes, sizeof(x));
+          acc[part] = acc[part] + x * b_c;
+        }
+      }
+      T lanes[8];
+      std::memcpy(lanes, acc, sizeof(acc));
+      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
     }
-    T lanes[8];
-    std::memcpy(lanes, &acc, sizeof(acc));
-    for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+  } else {
+    typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
+    for (Index i0 = 0; i0 < p; i0 += 8) {
+      Eight acc{};
+      for (Index k = 0; k < n; ++k) {
+        const Index c = cols[k];
+        Eight x;
+        std::memcpy(&x, xs + c * stride + i0, sizeof(x));
+        acc = acc + x * b[c];
+      }
+      T lanes[8];
+      std::memcpy(lanes, &acc, sizeof(acc));
+      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+    }
   }
 }
 
