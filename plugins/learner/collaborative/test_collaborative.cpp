@@ -919,7 +919,7 @@ namespace {
 
 /// Whether two weight dumps (save_weights text) have the same layout and numbers within
 /// `relative` of each other.
-bool close_weights_text(const std::string& a, const std::string& b, double relative) {
+[[maybe_unused]] bool close_weights_text(const std::string& a, const std::string& b, double relative) {
   std::istringstream in_a(a), in_b(b);
   std::string word_a, word_b;
   std::size_t numbers = 0;
