@@ -175,6 +175,10 @@ TEST_CASE("limits: text that is not printable UTF-8 is a located error, in files
              Catch::StartsWith("control character U+0085"));                      // NEL
   CHECK(located_error([] { load_yaml_string("a: \"x\x00y\""s, "c.yaml"); }).where().str() == "c.yaml:1:6");
 
+  // fuzz_overrides, later: a lone CR was a value that wrote back as a line end (null).
+  CHECK_THAT(located_error([] { load_yaml_string("\r", "c.yaml"); }).message(),
+             Catch::StartsWith("a carriage return (U+000D) that is not followed by a line feed"));
+  CHECK(located_error([] { load_yaml_string("a: x\ry\n", "c.yaml"); }).where().str() == "c.yaml:1:5");
   // Printable Unicode, tabs and CRLF line ends load and read back from their YAML.
   const Node text = load_yaml_string("name: \"R\xc3\xa9gime \xe2\x82\xac \xf0\x9f\xa4\x96\"\r\nnote: \"a\tb\"\r\n", "u.yaml");
   CHECK(text.find_path("name")->scalar == "R\xc3\xa9gime \xe2\x82\xac \xf0\x9f\xa4\x96");
@@ -194,6 +198,10 @@ TEST_CASE("limits: text that is not printable UTF-8 is a located error, in files
   CHECK(load_yaml_string(colearn::host::config::to_yaml(composed), "config.yaml") == composed);
   // fuzz_overrides, later: a plain value the emitter must quote (a tab, flow indicators)
   // reads back quoted, and means the same; a quoted number does not.
+  colearn::host::config::ComposeOptions multirun;
+  multirun.multirun = true;
+  CHECK_THAT(located_error([&] { compose(file, {"0=\r"}, multirun); }).message(),
+             Catch::StartsWith("override character 3: a carriage return"));
   const Node tabbed = compose(file, {"s*h.hidden=euncher.par\t[{phasiz%train, ncher.par\t["});
   CHECK(load_yaml_string(colearn::host::config::to_yaml(tabbed), "config.yaml") == tabbed);
   CHECK_FALSE(load_yaml_string("a: \"5\"", "q.yaml") == load_yaml_string("a: 5", "p.yaml"));

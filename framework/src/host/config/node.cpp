@@ -613,6 +613,10 @@ void check_yaml_characters(const std::string& text, const std::string& origin) {
                            (code >= 0xA0 && code <= 0xD7FF) || (code >= 0xE000 && code <= 0xFFFD) ||
                            (code >= 0x10000 && code <= 0x10FFFF);
     if (!printable) refuse(fmt::format("control character U+{:04X}", static_cast<std::uint32_t>(code)));
+    // yaml-cpp reads a lone CR as text, not as the line break YAML makes it, and writes it
+    // back raw, where it then ends the line: only \n and \r\n end lines here.
+    if (code == '\r' && (i + 1 >= text.size() || text[i + 1] != '\n'))
+      refuse("a carriage return (U+000D) that is not followed by a line feed (lines end with \\n or \\r\\n)");
     i += length;
     if (code == '\n') ++line, column = 1;
     else ++column;
