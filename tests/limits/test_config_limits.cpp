@@ -202,6 +202,11 @@ TEST_CASE("limits: text that is not printable UTF-8 is a located error, in files
   multirun.multirun = true;
   CHECK_THAT(located_error([&] { compose(file, {"0=\r"}, multirun); }).message(),
              Catch::StartsWith("override character 3: a carriage return"));
+  // fuzz_overrides in CI: an integer range beyond 2^63 was an undefined cast.
+  CHECK_THAT(located_error([&] { compose(file, {"seed=range(0,88888888888888888888880,8888888888888888888888)"},
+                                         multirun); }).message(),
+             Catch::Contains("integers of at most 2^53"));
+  CHECK(compose(file, {"seed=range(9007199254740990,9007199254740992)"}, multirun).find_path("sweep.seeds")->items.size() == 2);
   const Node tabbed = compose(file, {"s*h.hidden=euncher.par\t[{phasiz%train, ncher.par\t["});
   CHECK(load_yaml_string(colearn::host::config::to_yaml(tabbed), "config.yaml") == tabbed);
   CHECK_FALSE(load_yaml_string("a: \"5\"", "q.yaml") == load_yaml_string("a: 5", "p.yaml"));

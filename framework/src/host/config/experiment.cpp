@@ -540,14 +540,32 @@ std::optional<std::vector<std::string>> sweep_values(const std::string& value) {
     const double step = args.size() == 3 ? args[2] : 1.0;
     if (step == 0.0) throw Error(fmt::format("range(START, STOP, STEP): STEP must not be 0 in '{}'", text));
     std::vector<std::string> values;
-    // START + k STEP while below STOP (above it for a negative STEP), as Python's range.
-    for (long k = 0;; ++k) {
-      const double v = args[0] + static_cast<double>(k) * step;
-      if (step > 0 ? v >= args[1] : v <= args[1]) break;
+    const auto one_more = [&](std::string value) {
       if (values.size() >= limits::kMaxSweepPoints)
         throw Error(fmt::format("{} has more than {} values (docs/limits.md)", limits::excerpt(text),
                                 limits::kMaxSweepPoints));
-      values.push_back(integers ? fmt::format("{}", static_cast<long long>(v)) : fmt::format("{}", v));
+      values.push_back(std::move(value));
+    };
+    // START + k STEP while below STOP (above it for a negative STEP), as Python's range.
+    if (integers) {
+      // Counted in integers, exact: beyond 2^53 a double skips integers (and a cast of one
+      // beyond 2^63 is undefined; fuzz_overrides found it).
+      constexpr double kExact = 9007199254740992.0;  // 2^53
+      for (const double a : args)
+        if (std::abs(a) > kExact)
+          throw Error(fmt::format("range(START, STOP[, STEP]): integers of at most 2^53 = 9007199254740992 in size, "
+                                  "got '{}'",
+                                  limits::excerpt(text)));
+      const auto first = static_cast<long long>(args[0]), stop = static_cast<long long>(args[1]);
+      const auto stride = static_cast<long long>(step);
+      // |v| stays below 2^54: the loop ends one stride past STOP at most.
+      for (long long v = first; stride > 0 ? v < stop : v > stop; v += stride) one_more(fmt::format("{}", v));
+    } else {
+      for (long k = 0;; ++k) {
+        const double v = args[0] + static_cast<double>(k) * step;
+        if (step > 0 ? v >= args[1] : v <= args[1]) break;
+        one_more(fmt::format("{}", v));
+      }
     }
     if (values.empty()) throw Error(fmt::format("{} has no values", text));
     return values;
