@@ -4,7 +4,7 @@
 // same weights: bytes the per-sample step must move / a measured read+write stream
 // bandwidth over a buffer of the weights' size (best of several). docs/PERFORMANCE.md.
 //
-// Output lines follow the peers' format (/work/shared/peers/run_all.sh, EXTRA_CMD):
+// Output lines follow the peers' format (the peer benchmarks' run_all.sh, EXTRA_CMD):
 //     <name> samples_per_s=<n> test_acc=<a>
 // and '#' lines are notes. Real MNIST is read from --mnist DIR (default <source>/data/mnist);
 // when absent a synthetic set is used and every name says "synthetic".
@@ -26,9 +26,20 @@
 #include <fmt/format.h>
 
 #include "colearn/error.hpp"
+#include "column_kernel_table.hpp"
+#include "stream_kernels.hpp"
 #include "colearn/plugin.hpp"
 #include "host/paths.hpp"
 #include "host/plugin/registry.hpp"
+
+#if defined(COLEARN_AVX512_STREAMS)
+namespace colearn::bench {  // stream_kernels_avx512.cpp
+void stream_update_avx512(float* p, std::size_t n, float a, float b);
+void stream_update_avx512(double* p, std::size_t n, double a, double b);
+float stream_read_avx512(const float* p, std::size_t n);
+double stream_read_avx512(const double* p, std::size_t n);
+}  // namespace colearn::bench
+#endif
 
 namespace {
 
@@ -157,7 +168,7 @@ std::string default_mnist_dir() {
 /// _fast (kernels: fast), _deferred (update: deferred), e.g. float_fast_deferred.
 struct Variant {
   std::string name;
-  bool use_double = false, skip = false, fast = false, deferred = false;
+  bool use_double = false, skip = false, fast = false, deferred = false, build_simd = false, as_needed = false;
 };
 
 Variant parse_variant(const std::string& name) {
@@ -172,9 +183,11 @@ Variant parse_variant(const std::string& name) {
     else if (!first && token == "skip") v.skip = true;
     else if (!first && token == "fast") v.fast = true;
     else if (!first && token == "deferred") v.deferred = true;
+    else if (!first && token == "build") v.build_simd = true;
+    else if (!first && token == "lazy") v.as_needed = true;
     else
       throw std::runtime_error("unknown variant '" + name +
-                               "': expected float or double, then any of _skip, _fast, _deferred (e.g. float_skip_fast)");
+                               "': expected float or double, then any of _skip, _fast, _deferred, _build, _lazy (e.g. float_skip_fast)");
     first = false;
     start = end + 1;
   }
@@ -248,7 +261,8 @@ Options parse(int argc, char** argv) {
                    "             [--hidden 150,100,50[/464,304,160...]] [--train-limit N[,N...]] [--deferred-rank P]\n"
                    "             [--name NAME] [--seed S] [--no-bound]\n"
                    "A variant is float or double, then any of _skip (skip_zero_inputs), _fast (kernels: fast),\n"
-                   "_deferred (update: deferred). Several nets (--hidden A/B) or training-set sizes\n"
+                   "_deferred (update: deferred), _build (simd: build: the build's own vector width),\n"
+                   "_lazy (spectral_bound: as_needed). Several nets (--hidden A/B) or training-set sizes\n"
                    "(--train-limit N,M; 0 = all) are measured one after another, every variant on each,\n"
                    "the names then ending in _h<net> and _n<size>, and the bound line printed per net.\n"
                    "MNIST: --mnist DIR, else $COLEARN_DATA_DIR/mnist, else\n"
@@ -295,27 +309,58 @@ Traffic traffic(const std::vector<long>& hidden, std::size_t scalar) {
   return t;
 }
 
-/// Best read+write bandwidth (bytes/s) of a streaming update over `bytes` of T.
+/// What one instruction set streams over a buffer of the weights' size: bytes/s counted
+/// read + write for an update in place, and read only for a sum (best of 15 each).
+struct Streams {
+  std::string isa;
+  double read_write = 0, read_only = 0;
+};
+
 template <class T>
-double stream_bandwidth(double bytes) {
-  const std::size_t n = static_cast<std::size_t>(bytes / sizeof(T));
-  std::vector<T> buf(n, T(1));
-  const T a = T(0.999), b = T(0.001);
-  double best = 1e30;
+Streams measure_streams(double bytes, const std::string& isa, void (*update)(T*, std::size_t, T, T),
+                        T (*read)(const T*, std::size_t)) {
+  constexpr std::size_t kLine = 64 / sizeof(T);
+  const std::size_t n = static_cast<std::size_t>(bytes / sizeof(T)) / kLine * kLine;
+  std::vector<T> storage(n + kLine, T(1));
+  T* buf = storage.data();
+  while (reinterpret_cast<std::uintptr_t>(buf) % 64 != 0) ++buf;  // on a cache line, as the learner's W_j
   const int inner = std::max(1, static_cast<int>(2e8 / bytes));
+  double best_rw = 1e30, best_r = 1e30;
+  T sink = 0;
   for (int rep = 0; rep < 15; ++rep) {
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
     for (int k = 0; k < inner; ++k) {
-      T* __restrict p = buf.data();
-      for (std::size_t i = 0; i < n; ++i) p[i] = p[i] * a + b;
-      asm volatile("" : : "r"(p) : "memory");  // keep every pass
+      update(buf, n, T(0.999), T(0.001));
+      asm volatile("" : : "r"(buf) : "memory");  // keep every pass
     }
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count() / inner);
+    best_rw = std::min(best_rw, std::chrono::duration<double>(Clock::now() - t0).count() / inner);
+    t0 = Clock::now();
+    for (int k = 0; k < inner; ++k) {
+      sink += read(buf, n);
+      asm volatile("" : : "r"(buf) : "memory");
+    }
+    best_r = std::min(best_r, std::chrono::duration<double>(Clock::now() - t0).count() / inner);
   }
-  double sum = 0;
-  for (T v : buf) sum += static_cast<double>(v);
-  if (sum < 0) std::cout << "";  // the buffer is used
-  return 2.0 * static_cast<double>(n * sizeof(T)) / best;
+  if (sink < 0) std::cout << "";  // the sums are used
+  const double moved = static_cast<double>(n * sizeof(T));
+  return {isa, 2.0 * moved / best_rw, moved / best_r};
+}
+
+/// The streams of the build's instruction set and, where the learner runs AVX-512 passes,
+/// of AVX-512; the bound takes the faster.
+template <class T>
+std::vector<Streams> all_streams(double bytes) {
+  std::vector<Streams> out;
+  out.push_back(measure_streams<T>(bytes, ::colearn::collaborative::build_column_kernels<T>().isa,
+                                   &::colearn::bench::stream_update<T>, &::colearn::bench::stream_read<T>));
+#if defined(COLEARN_AVX512_STREAMS)
+  if (::colearn::collaborative::avx512_column_kernels<T>() != nullptr) {
+    void (*update)(T*, std::size_t, T, T) = &::colearn::bench::stream_update_avx512;
+    T (*read)(const T*, std::size_t) = &::colearn::bench::stream_read_avx512;
+    out.push_back(measure_streams<T>(bytes, "avx512", update, read));
+  }
+#endif
+  return out;
 }
 
 struct PhaseStats {
@@ -390,6 +435,8 @@ void run_variant(colearn::host::PluginRegistry& registry, const colearn::host::P
       {"precision", std::string(variant.use_double ? "double" : "float")},
       {"skip_zero_inputs", variant.skip},
       {"kernels", std::string(variant.fast ? "fast" : "reference")},
+      {"simd", std::string(variant.build_simd ? "build" : "auto")},
+      {"spectral_bound", std::string(variant.as_needed ? "as_needed" : "always")},
       {"hidden_activation", std::vector<colearn::ActivationPtr>{sigmoid}},
       {"output_activation", sigmoid},
       {"collab_activation", sigmoid}};
@@ -457,10 +504,11 @@ int main(int argc, char** argv) try {
       const std::size_t n_train = static_cast<std::size_t>(
           train_limit > 0 ? std::min<long>(train_limit, data.train.count) : data.train.count);
       std::cout << fmt::format("# collab_bench: {} | net {} (+{} heads +collab; {} weights, {:.0f} KB as float) | "
-                               "train images {} | samples ft={} pt={} warmup={} | plugin {}\n",
+                               "train images {} | samples ft={} pt={} warmup={} | W_j passes: {} (simd: auto), {} (_build) | plugin {}\n",
                                data.source, net, hidden.size(), float_traffic.weights,
                                float_traffic.weight_bytes / 1024, n_train, opt.samples, opt.pretrain_samples,
-                               opt.warmup, learner_record.path);
+                               opt.warmup, ::colearn::collaborative::widest_column_kernels<float>().isa,
+                               ::colearn::collaborative::build_column_kernels<float>().isa, learner_record.path);
       const std::string suffix = (many_nets ? "_h" + net_tag : std::string()) +
                                  (many_sizes ? "_n" + std::to_string(n_train) : std::string());
       for (const std::string& variant_name : opt.variants)
@@ -470,18 +518,34 @@ int main(int argc, char** argv) try {
     if (opt.bound) {
       for (const std::size_t scalar : {sizeof(float), sizeof(double)}) {
         const Traffic t = traffic(hidden, scalar);
-        const double bw = scalar == sizeof(float) ? stream_bandwidth<float>(t.weight_bytes)
-                                                  : stream_bandwidth<double>(t.weight_bytes);
+        const std::vector<Streams> streams =
+            scalar == sizeof(float) ? all_streams<float>(t.weight_bytes) : all_streams<double>(t.weight_bytes);
+        Streams best = streams.front();
+        std::string measured;
+        for (const Streams& st : streams) {
+          best.read_write = std::max(best.read_write, st.read_write);
+          best.read_only = std::max(best.read_only, st.read_only);
+          measured += fmt::format("{}{} {:.1f} r+w / {:.1f} read-only", measured.empty() ? "" : ", ", st.isa,
+                                  st.read_write / 1e9, st.read_only / 1e9);
+        }
+        const double bw = best.read_write;
         // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads
         // W_j (frozen) and reads+writes the heads and the collaborative layer.
         const double ft_bytes = 2.0 * t.weight_bytes;
         const double pt_bytes = t.hidden_bytes + 2.0 * (t.weight_bytes - t.hidden_bytes);
         std::cout << fmt::format(
-            "# bound {} net {}: weights {:.0f} KB, read+write stream over that size {:.1f} GB/s (best of 15); "
+            "# bound {} net {}: weights {:.0f} KB, streams over that size (GB/s, best of 15): {}; "
             "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain moves {:.0f} KB/sample -> bound "
             "{:.0f} samples/s (compare the dense lines above)\n",
-            scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, bw / 1e9, ft_bytes / 1024, bw / ft_bytes,
-            pt_bytes / 1024, bw / pt_bytes);
+            scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, measured, ft_bytes / 1024,
+            bw / ft_bytes, pt_bytes / 1024, bw / pt_bytes);
+        // Any mode must at least read every weight once per sample (update: deferred reads
+        // W_j and writes it every P samples): the read-only stream bounds it.
+        std::cout << fmt::format(
+            "# read-only {} net {}: reading the {:.0f} KB of weights once takes {:.2f} us at {:.1f} GB/s -> no mode "
+            "that reads every weight once per sample exceeds {:.0f} samples/s ({:.2f}x the fine-tune bound)\n",
+            scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, 1e6 * t.weight_bytes / best.read_only,
+            best.read_only / 1e9, best.read_only / t.weight_bytes, best.read_only / t.weight_bytes / (bw / ft_bytes));
       }
     }
   }

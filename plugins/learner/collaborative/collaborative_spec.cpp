@@ -68,6 +68,16 @@ ParamSpecs collaborative_param_specs() {
                                 "reference: the summation order of earlier versions (same numbers bit for bit); "
                                 "fast: blocked kernels that sum in another order (same mathematics, other rounding)")
                   .one_of({"reference", "fast"}));
+  s.push_back(ParamSpec::string("simd", "auto",
+                                "vector instructions of the W_j passes: auto (AVX-512 where this CPU has it, else "
+                                "the build's), build (the build's own); the same numbers bit for bit")
+                  .one_of({"auto", "build"}));
+  s.push_back(ParamSpec::string("spectral_bound", "always",
+                                "always: the spectral bound of ||V_j S_j|| every step; as_needed: first the cheaper "
+                                "Frobenius bound, the spectral one only where that would cut the gain or not "
+                                "certify (same gains and weights bit for bit; the reported bound and margins are "
+                                "those of the bound used)")
+                  .one_of({"always", "as_needed"}));
   s.push_back(ParamSpec::string("update", "sequential",
                                 "sequential: W_j's rank-1 update every sample (law 14 as written); deferred: keep the "
                                 "last deferred_rank updates pending, forward from the stale W_j plus their dot "
@@ -162,6 +172,8 @@ CollaborativeSpec spec_from_params(const Params& params) {
   spec.fuse_updates = params.get_bool("fuse_updates");
   spec.collab_input = collab_input_names().get(params, "collab_input");
   spec.fast_kernels = params.get_string("kernels") == "fast";
+  spec.widest_simd = params.get_string("simd") == "auto";
+  spec.spectral_as_needed = params.get_string("spectral_bound") == "as_needed";
   spec.deferred_update = params.get_string("update") == "deferred";
   spec.deferred_rank = static_cast<Index>(params.get_int("deferred_rank"));
   for (int p = 0; p < 3; ++p) {

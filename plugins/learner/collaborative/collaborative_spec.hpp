@@ -78,6 +78,8 @@ struct CollaborativeSpec {
   bool fuse_updates = true;                        // defer W_j's rank-1 update into the next forward
   CollabInput collab_input = CollabInput::Heads;   // what W_n sees
   bool fast_kernels = false;                       // kernels: fast (another summation order)
+  bool widest_simd = true;                         // simd: auto (AVX-512 passes where the CPU has them)
+  bool spectral_as_needed = false;                 // spectral_bound: as_needed (Frobenius screen first)
   bool deferred_update = false;                    // update: deferred (W_j's rank-1 updates P at a time)
   Eigen::Index deferred_rank = 8;                  // P of update: deferred
   std::array<PhaseGains, 3> phases;                // indexed by PhaseId

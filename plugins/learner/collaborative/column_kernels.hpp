@@ -1,17 +1,33 @@
 // The W_j column kernels of the collaborative learner (docs/PERFORMANCE.md): W_j is
 // column-major with its rows padded to a cache line (ld rows), so column c is the
 // contiguous, aligned vector that input x_j[c] scales.
+//
+// This header is compiled twice: once with the build's instruction set
+// (column_kernels_build.cpp) and, on x86-64, once more for AVX-512
+// (column_kernels_avx512.cpp), chosen at run time (column_kernel_table.hpp). It therefore
+// includes no Eigen and nothing else with inline functions that the two compilations would
+// emit with different instructions under one name, and it puts its templates in an inline
+// namespace named after the instruction set, so the two sets never share a symbol.
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
-#include <cstring>
 
-#include <Eigen/Core>
+#if defined(__AVX512F__)
+#define COLEARN_KERNEL_ISA isa_avx512
+#elif defined(__AVX__)
+#define COLEARN_KERNEL_ISA isa_avx
+#else
+#define COLEARN_KERNEL_ISA isa_baseline
+#endif
 
 namespace colearn::collaborative {
+inline namespace COLEARN_KERNEL_ISA {
 
-using Eigen::Index;
+using Index = std::ptrdiff_t;  // Eigen::Index
+
+// No std::min or std::memcpy here: an out-of-line copy of a standard template compiled in
+// the AVX-512 file would share its name with the build's copy, and the linker keeps one.
+constexpr Index min_index(Index a, Index b) { return b < a ? b : a; }
 
 // A pass visits a list of columns of W_j (length ld each, padded rows included). Per
 // element the operations are, in column order, w <- w + delta a_c (law 14, deferred) and
@@ -54,8 +70,8 @@ struct Register {
 };
 
 #if defined(__AVX512F__)
-constexpr int kMaxBlockVectors = 8;  // 8 z + 8 delta of the 32 zmm registers
-constexpr int kMaxForwardLines = 8;  // a forward-only pass: 8 z
+constexpr int kMaxBlockVectors = 8;   // 8 z + 8 delta of the 32 zmm registers
+constexpr int kMaxForwardLines = 10;  // a forward-only pass: 10 z (a whole W_1 column of 160 floats)
 #else
 constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers (AVX)
 constexpr int kMaxForwardLines = 6;  // a forward-only pass keeps no delta: 6 x 2 ymm of z
@@ -70,13 +86,12 @@ inline Index block_lines(Index lines, Index most) {
   return (lines + blocks - 1) / blocks;
 }
 
-/// What a column of W_j is aligned to: W's storage is Eigen's (EIGEN_DEFAULT_ALIGN_BYTES:
-/// 16 for SSE2, 32 for AVX, 64 for AVX-512 builds) and every column starts a whole number
-/// of cache lines after it. Promising 64 bytes on a build whose Eigen aligns to 16 is
-/// undefined behaviour (UBSan, docs/fuzzing.md), even where the instructions chosen would
-/// not fault; the alignment Eigen gives is the widest aligned access the build emits anyway.
-constexpr std::size_t kColumnAlignment =
-    EIGEN_DEFAULT_ALIGN_BYTES >= 64 ? 64 : (EIGEN_DEFAULT_ALIGN_BYTES > 0 ? EIGEN_DEFAULT_ALIGN_BYTES : sizeof(float));
+/// What the kernels may assume of a column's address. The engine's W_j starts on a cache
+/// line (engine_setup.cpp), but the kernels also run on copies in Eigen's storage (16-byte
+/// aligned at least) for weights() and save(); promising more than the caller gives is
+/// undefined behaviour (UBSan, docs/fuzzing.md). With AVX the loads are unaligned-tolerant
+/// anyway, so what the cache-line start buys is speed, not correctness.
+constexpr std::size_t kColumnAlignment = 16;
 
 template <class T, int kLines, bool kUpdate, bool kForward>
 inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, const T* a, T* z,
@@ -86,8 +101,8 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
   constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors], delta_block[kVectors];
   for (int r = 0; r < kVectors; ++r) {
-    if constexpr (kForward) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
-    if constexpr (kUpdate) std::memcpy(&delta_block[r], delta + r * kLanes, sizeof(V));
+    if constexpr (kForward) __builtin_memcpy(&z_block[r], z + r * kLanes, sizeof(V));
+    if constexpr (kUpdate) __builtin_memcpy(&delta_block[r], delta + r * kLanes, sizeof(V));
   }
   for (Index k = 0; k < n; ++k) {
     const Index c = cols[k];
@@ -97,16 +112,16 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
 #pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       V v;
-      std::memcpy(&v, w + r * kLanes, sizeof(V));
+      __builtin_memcpy(&v, w + r * kLanes, sizeof(V));
       if constexpr (kUpdate) {
         v = v + delta_block[r] * a_c;
-        std::memcpy(w + r * kLanes, &v, sizeof(V));
+        __builtin_memcpy(w + r * kLanes, &v, sizeof(V));
       }
       if constexpr (kForward) z_block[r] = z_block[r] + v * b_c;
     }
   }
   if constexpr (kForward)
-    for (int r = 0; r < kVectors; ++r) std::memcpy(z + r * kLanes, &z_block[r], sizeof(V));
+    for (int r = 0; r < kVectors; ++r) __builtin_memcpy(z + r * kLanes, &z_block[r], sizeof(V));
 }
 
 /// Applies the pass to columns cols[0..n) of W (ld rows each, ld a multiple of a cache
@@ -118,12 +133,17 @@ void columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delta, co
   for (Index r0 = 0; r0 < ld;) {
     // One sweep over the columns per block of rows: up to kMaxBlockVectors cache lines
     // when updating, kMaxForwardLines for a forward alone.
-    const Index vectors = kUpdate ? std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors)
-                                  : block_lines((ld - r0) / kLanes, kMaxForwardLines);
+    const Index vectors = block_lines((ld - r0) / kLanes, kUpdate ? kMaxBlockVectors : kMaxForwardLines);
     T* w = W + r0;
     const T* d = kUpdate ? delta + r0 : nullptr;
     T* zr = kForward ? z + r0 : nullptr;
     switch (vectors) {
+      case 10:  // forward-only blocks may be wider (kMaxForwardLines)
+        if constexpr (!kUpdate) row_block_pass<T, 10, false, kForward>(w, ld, cols, n, d, a, zr, b);
+        break;
+      case 9:
+        if constexpr (!kUpdate) row_block_pass<T, 9, false, kForward>(w, ld, cols, n, d, a, zr, b);
+        break;
       case 8: row_block_pass<T, 8, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
       case 7: row_block_pass<T, 7, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
       case 6: row_block_pass<T, 6, kUpdate, kForward>(w, ld, cols, n, d, a, zr, b); break;
@@ -152,32 +172,32 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
   constexpr int kVectors = kLines * kRegistersPerLine;  // registers per block
   V z_block[kVectors];
   if constexpr (kForward)
-    for (int r = 0; r < kVectors; ++r) std::memcpy(&z_block[r], z + r * kLanes, sizeof(V));
+    for (int r = 0; r < kVectors; ++r) __builtin_memcpy(&z_block[r], z + r * kLanes, sizeof(V));
   for (Index k = 0; k < n; ++k) {
     const Index c = cols[k];
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T* x_c = xs + c * stride;
     V v[kVectors];  // whole loops over r unrolled, so that v stays in registers
 #pragma GCC unroll 16
-    for (int r = 0; r < kVectors; ++r) std::memcpy(&v[r], w + r * kLanes, sizeof(V));
+    for (int r = 0; r < kVectors; ++r) __builtin_memcpy(&v[r], w + r * kLanes, sizeof(V));
     for (Index i = 0; i < p; ++i) {
       const T x_ic = x_c[i];
       const T* d = deltas + i * ld;
 #pragma GCC unroll 16
       for (int r = 0; r < kVectors; ++r) {
         V dv;
-        std::memcpy(&dv, d + r * kLanes, sizeof(V));
+        __builtin_memcpy(&dv, d + r * kLanes, sizeof(V));
         v[r] = v[r] + dv * x_ic;
       }
     }
 #pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
-      std::memcpy(w + r * kLanes, &v[r], sizeof(V));
+      __builtin_memcpy(w + r * kLanes, &v[r], sizeof(V));
       if constexpr (kForward) z_block[r] = z_block[r] + v[r] * b[c];
     }
   }
   if constexpr (kForward)
-    for (int r = 0; r < kVectors; ++r) std::memcpy(z + r * kLanes, &z_block[r], sizeof(V));
+    for (int r = 0; r < kVectors; ++r) __builtin_memcpy(z + r * kLanes, &z_block[r], sizeof(V));
 }
 
 /// The rank-p pass over columns cols[0..n) of W (ld rows, a multiple of a cache line); with
@@ -187,7 +207,7 @@ void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delt
                        Index stride, T* z, const T* b) {
   constexpr Index kLanes = CacheLine<T>::kLanes;
   for (Index r0 = 0; r0 < ld;) {
-    const Index vectors = std::min<Index>((ld - r0) / kLanes, kMaxBlockVectors);
+    const Index vectors = block_lines((ld - r0) / kLanes, kMaxBlockVectors);
     T* w = W + r0;
     const T* d = deltas + r0;
     T* zr = kForward ? z + r0 : nullptr;
@@ -222,13 +242,13 @@ void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p
         const T b_c = b[c];
         for (int part = 0; part < kParts; ++part) {
           V x;
-          std::memcpy(&x, xs + c * stride + i0 + part * kLanes, sizeof(x));
+          __builtin_memcpy(&x, xs + c * stride + i0 + part * kLanes, sizeof(x));
           acc[part] = acc[part] + x * b_c;
         }
       }
       T lanes[8];
-      std::memcpy(lanes, acc, sizeof(acc));
-      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+      __builtin_memcpy(lanes, acc, sizeof(acc));
+      for (Index i = i0; i < min_index(p, i0 + 8); ++i) q[i] = lanes[i - i0];
     }
   } else {
     typedef T Eight __attribute__((vector_size(8 * sizeof(T))));
@@ -237,12 +257,12 @@ void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p
       for (Index k = 0; k < n; ++k) {
         const Index c = cols[k];
         Eight x;
-        std::memcpy(&x, xs + c * stride + i0, sizeof(x));
+        __builtin_memcpy(&x, xs + c * stride + i0, sizeof(x));
         acc = acc + x * b[c];
       }
       T lanes[8];
-      std::memcpy(lanes, &acc, sizeof(acc));
-      for (Index i = i0; i < std::min<Index>(p, i0 + 8); ++i) q[i] = lanes[i - i0];
+      __builtin_memcpy(lanes, &acc, sizeof(acc));
+      for (Index i = i0; i < min_index(p, i0 + 8); ++i) q[i] = lanes[i - i0];
     }
   }
 }
@@ -257,4 +277,5 @@ void add_pending_products(const T* deltas, Index ld, Index p, const T* q, T* z) 
   }
 }
 
+}  // inline namespace COLEARN_KERNEL_ISA
 }  // namespace colearn::collaborative

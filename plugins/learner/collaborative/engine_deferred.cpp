@@ -25,13 +25,13 @@ void EngineT<T>::forward_deferred(Layer& L, const Vec& x, bool may_apply) {
     cols = list;
   }
   if (apply) {
-    rank_columns_pass<T, true>(L.W.data(), L.ld, cols, n, L.deferred_deltas.data(), rank_, L.deferred_inputs.data(),
-                               L.deferred_inputs.rows(), L.z.data(), x.data());
+    kernels_->rank_update_forward(L.W.data(), L.ld, cols, n, L.deferred_deltas.data(), rank_,
+                                  L.deferred_inputs.data(), L.deferred_inputs.rows(), L.z.data(), x.data());
     L.deferred_count = 0;
     if (skip_zero_) std::fill(L.deferred_nonzero.begin(), L.deferred_nonzero.end(), 0);
     return;
   }
-  columns_pass<T, false, true>(L.W.data(), L.ld, cols, n, nullptr, nullptr, L.z.data(), x.data());
+  kernels_->forward(L.W.data(), L.ld, cols, n, nullptr, nullptr, L.z.data(), x.data());
   if (L.deferred_count > 0) {
     pending_dots(cols, n, L.deferred_inputs.data(), L.deferred_inputs.rows(), L.deferred_count, x.data(),
                  L.deferred_dots.data());
@@ -64,8 +64,8 @@ void EngineT<T>::flush_deferred(Layer& L) {
     cols = list;
     std::fill(L.deferred_nonzero.begin(), L.deferred_nonzero.end(), 0);
   }
-  rank_columns_pass<T, false>(L.W.data(), L.ld, cols, n, L.deferred_deltas.data(), L.deferred_count,
-                              L.deferred_inputs.data(), L.deferred_inputs.rows(), nullptr, nullptr);
+  kernels_->rank_update(L.W.data(), L.ld, cols, n, L.deferred_deltas.data(), L.deferred_count,
+                        L.deferred_inputs.data(), L.deferred_inputs.rows(), nullptr, nullptr);
   L.deferred_count = 0;
 }
 
@@ -73,9 +73,8 @@ template <class T>
 typename EngineT<T>::Mat EngineT<T>::effective_weights(const Layer& L) const {
   Mat W = L.W;
   if (deferred_ && L.deferred_count > 0)  // the flush's own pass, on a copy: the same numbers
-    rank_columns_pass<T, false>(W.data(), L.ld, L.all_columns.data(), L.inputs, L.deferred_deltas.data(),
-                                L.deferred_count, L.deferred_inputs.data(), L.deferred_inputs.rows(), nullptr,
-                                nullptr);
+    kernels_->rank_update(W.data(), L.ld, L.all_columns.data(), L.inputs, L.deferred_deltas.data(),
+                          L.deferred_count, L.deferred_inputs.data(), L.deferred_inputs.rows(), nullptr, nullptr);
   return W;
 }
 

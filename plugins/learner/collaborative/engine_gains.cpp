@@ -8,10 +8,11 @@
 namespace colearn::collaborative {
 
 template <class T>
-double EngineT<T>::sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g) {
+double EngineT<T>::sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g, bool screen) {
   double alpha_d = g.alpha_v * static_cast<double>(x_next.squaredNorm());
   if (g.alpha > 0.0 && g.alpha_v > 0.0) {
-    const double vs_sq = g.norm == GainNorm::Frobenius ? frobenius_sq(L)
+    const double vs_sq = screen                          ? screening_sq(L)
+                         : g.norm == GainNorm::Frobenius ? frobenius_sq(L)
                          : L.vs_lines.size() > 0      ? spectral_sq_fast(L, g.power_iterations)
                                                       : spectral_sq(L, g.power_iterations);
     alpha_d += g.alpha * g.alpha / g.alpha_v * static_cast<double>(x_in.squaredNorm()) * vs_sq;
@@ -23,6 +24,18 @@ template <class T>
 double EngineT<T>::frobenius_sq(Layer& L) {
   L.column_sq.noalias() = L.V.leftCols(L.units).colwise().squaredNorm().transpose();
   return static_cast<double>(L.ds.cwiseAbs2().dot(L.column_sq));
+}
+
+template <class T>
+double EngineT<T>::screening_sq(Layer& L) {
+  // ||M||_2^2 <= ||M||_F^2 = tr(G) for M = V_j S_j. The spectral bound returns at most
+  // (1 + 2 h eps) tr(G_computed) (1 + 1e-12) (its squarings only shrink tr(G); `fast` adds
+  // gamma_{h+2} tr(G)); tr(G_computed) and the Frobenius sum computed here are both sums of
+  // non-negative terms, within gamma_{h+P+2} of the true tr(G). Eight times that width
+  // covers all of it with room to spare (h = 150, P = 10, float: a factor 1 + 1.5e-4).
+  const double n = static_cast<double>(L.units + out_ + 2);
+  const double widen = 1.0 + 8.0 * n * static_cast<double>(std::numeric_limits<T>::epsilon()) + 1e-9;
+  return frobenius_sq(L) * widen;
 }
 
 template <class T>
@@ -55,7 +68,7 @@ double EngineT<T>::spectral_sq_fast(Layer& L, int squarings) {
   return spectral_norm_sq_upper_bound(L.gram, squarings, L.work_a, L.work_b) + gamma * (1.0 + gamma) * trace;
 }
 
-template double EngineT<float>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&);
-template double EngineT<double>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&);
+template double EngineT<float>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&, bool);
+template double EngineT<double>::sub_alpha_d(Layer&, const Vec&, const Vec&, const PhaseGains&, bool);
 
 }  // namespace colearn::collaborative

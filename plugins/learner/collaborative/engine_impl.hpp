@@ -30,6 +30,7 @@
 
 #include <Eigen/Core>
 
+#include "column_kernel_table.hpp"
 #include "engine.hpp"
 #include "gain_rule.hpp"
 
@@ -48,7 +49,8 @@ class EngineT final : public Engine {
     Index inputs = 0;  // n_{j-1} + b: columns of W_j
     Index units = 0;   // h_j
     Index ld = 0;      // rows of W_j in memory (units rounded up to a cache line)
-    Mat W;             // ld x inputs; rows >= units stay 0
+    Vec W_storage;     // W's numbers, with room to start W on a cache line
+    Eigen::Map<Mat> W{nullptr, 0, 0};  // ld x inputs in W_storage; rows >= units stay 0
     RowMat V;          // P x (units + b): head weights V_j (the paper's W_j^>)
     Vec z;             // ld: W_j x_j
     Vec ds;            // units: sigma_j'(W_j x_j), the diagonal of S_j
@@ -76,6 +78,8 @@ class EngineT final : public Engine {
 
  public:
   EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, std::uint64_t seed);
+  EngineT(const EngineT&) = delete;  // Layer::W points into Layer::W_storage
+  EngineT& operator=(const EngineT&) = delete;
 
   StepStatus step(const TrainingSample& sample, const PhaseGains& g, Eigen::Ref<Eigen::VectorXd> diag) override;
   void predict(const Eigen::Ref<const Eigen::VectorXd>& input, Eigen::Ref<Eigen::MatrixXd> outputs) override;
@@ -120,8 +124,12 @@ class EngineT final : public Engine {
   // engine_gains.cpp
   /// alpha d_j(k) = alpha_v ||s_j||^2 + (alpha^2 / alpha_v) ||x_j||^2 ||V_j S_j||^2: the paper's
   /// alpha_j d_j when alpha = alpha_v (fine-tuning) or alpha = 0 (pretraining, d_j = ||s_j||^2).
-  double sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g);
+  /// With `screen`, ||V_j S_j||^2 is bounded by screening_sq (spectral_bound: as_needed).
+  double sub_alpha_d(Layer& L, const Vec& x_in, const Vec& x_next, const PhaseGains& g, bool screen = false);
   double frobenius_sq(Layer& L);
+  /// ||V_j S_j||_F^2 widened to cover the rounding of both it and the spectral bound, so
+  /// that it is never below what spectral_sq / spectral_sq_fast return for the same V_j, S_j.
+  double screening_sq(Layer& L);
   /// Upper bound on ||V_j S_j||_2^2 (gain_rule.hpp); the factor covers the rounding of the
   /// Gram matrix in T (relative error below units * epsilon).
   double spectral_sq(Layer& L, int squarings);
@@ -129,7 +137,8 @@ class EngineT final : public Engine {
   /// Gram matrix's rounding covered rigorously: + gamma_{units+2} tr(G).
   double spectral_sq_fast(Layer& L, int squarings);
 
-  const bool skip_zero_, fuse_, fast_kernels_, deferred_;
+  const bool skip_zero_, fuse_, fast_kernels_, deferred_, spectral_as_needed_;
+  const ColumnKernelTable<T>* kernels_;  // the W_j passes (simd)
   const Index rank_;  // P of update: deferred
   const Index bias_, input_dim_, target_dim_, regressor_dim_, out_;
   const CollabInput collab_input_;

@@ -3,7 +3,9 @@
 // order of the draws.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <new>
 #include <ostream>
 
 #include "colearn/error.hpp"
@@ -39,6 +41,8 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
       fuse_(spec.fuse_updates),
       fast_kernels_(spec.fast_kernels),
       deferred_(spec.deferred_update),
+      spectral_as_needed_(spec.spectral_as_needed),
+      kernels_(spec.widest_simd ? &widest_column_kernels<T>() : &build_column_kernels<T>()),
       rank_(spec.deferred_rank),
       bias_(spec.bias ? 1 : 0),
       input_dim_(shape.input_dim),
@@ -61,7 +65,12 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
     L.inputs = fan_in + bias_;
     L.ld = (L.units + kRowPad - 1) / kRowPad * kRowPad;
     L.sigma = spec.hidden_activations[static_cast<std::size_t>(l)].get();
-    L.W = Mat::Zero(L.ld, L.inputs);
+    // W_j starts on a cache line: a pass then loads whole lines (the AVX-512 one runs ~1.6x
+    // slower on W_j shifted by half a line), whatever address Eigen's allocator returns.
+    L.W_storage = Vec::Zero(L.ld * L.inputs + kRowPad);
+    const auto address = reinterpret_cast<std::uintptr_t>(L.W_storage.data());
+    const Index offset = static_cast<Index>((64 - address % 64) % 64 / sizeof(T));
+    new (&L.W) Eigen::Map<Mat>(L.W_storage.data() + offset, L.ld, L.inputs);
     const double limit = weight_init_limit(spec.init, fan_in, L.units) * spec.init_scale[static_cast<std::size_t>(l)];
     for (Index c = 0; c < L.inputs; ++c)
       for (Index i = 0; i < L.units; ++i) L.W(i, c) = static_cast<T>(uniform_weight(rng, limit));

@@ -1,6 +1,5 @@
 // EngineT: one sample of laws (14)-(16) (forward from step-k weights, errors, gains,
 // updates), predict(), and the deferred W_j update (fused into the next forward pass).
-#include "column_kernels.hpp"
 #include "engine_impl.hpp"
 
 namespace colearn::collaborative {
@@ -35,10 +34,24 @@ StepStatus EngineT<T>::step(const TrainingSample& sample, const PhaseGains& g, E
   gain_in.stability_limit = g.stability_limit;
   gain_in.loop_limit = g.loop_limit;
   gain_in.slope_bound = f_head_;
+  // spectral_bound: as_needed: the Frobenius bound (>= the spectral one, screening_sq)
+  // first. Where it leaves the gain at l0 and certifies, the spectral bound would too, with
+  // the same gain l0: the weights are the same bit for bit, only the reported bound and
+  // margins are the looser ones. Otherwise the spectral bound decides, as always.
+  const bool screen = spectral_as_needed_ && g.norm != GainNorm::Frobenius && g.alpha > 0.0 && g.alpha_v > 0.0;
   for (Index l = 0; l < m; ++l) {
     Layer& L = layers_[static_cast<std::size_t>(l)];
-    gain_in.alpha_d = sub_alpha_d(L, x[static_cast<std::size_t>(l)], x[static_cast<std::size_t>(l + 1)], g) *
-                      regressor_sq;
+    const Vec& x_in = x[static_cast<std::size_t>(l)];
+    const Vec& x_next = x[static_cast<std::size_t>(l + 1)];
+    if (screen) {
+      gain_in.alpha_d = sub_alpha_d(L, x_in, x_next, g, /*screen=*/true) * regressor_sq;
+      const GainDecision screened = decide_gain(gain_in);
+      if (!screened.bound_active && screened.margin > 0.0 && screened.loop_margin > 0.0) {
+        record(diag, l, screened);
+        continue;
+      }
+    }
+    gain_in.alpha_d = sub_alpha_d(L, x_in, x_next, g) * regressor_sq;
     record(diag, l, decide_gain(gain_in));
   }
   gain_in.slope_bound = f_collab_;
@@ -149,10 +162,10 @@ void EngineT<T>::forward_layer(Layer& L, const Vec& x_pending, const Vec& x) {
     cols = list;
   }
   if (L.pending)
-    columns_pass<T, true, true>(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), L.z.data(),
-                                x.data());
+    kernels_->update_forward(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), L.z.data(),
+                             x.data());
   else
-    columns_pass<T, false, true>(L.W.data(), L.ld, cols, n, nullptr, nullptr, L.z.data(), x.data());
+    kernels_->forward(L.W.data(), L.ld, cols, n, nullptr, nullptr, L.z.data(), x.data());
   L.pending = false;
 }
 
@@ -167,7 +180,7 @@ void EngineT<T>::flush_layer(Layer& L, const Vec& x_pending) {
       if (x_pending[c] != T(0)) list[n++] = c;
     cols = list;
   }
-  columns_pass<T, true, false>(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), nullptr, nullptr);
+  kernels_->update(L.W.data(), L.ld, cols, n, L.pending_delta.data(), x_pending.data(), nullptr, nullptr);
   L.pending = false;
 }
 
