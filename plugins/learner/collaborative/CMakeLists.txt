@@ -34,9 +34,16 @@ colearn_add_plugin(colearn_learner_collaborative KIND learner SOURCES plugin.cpp
 
 if(COLEARN_BUILD_TESTS)
   colearn_add_test(test_learner_collaborative SOURCES test_collaborative.cpp test_delay_aware.cpp test_collab_variants.cpp
+                   test_simd_and_screening.cpp
                    LIBRARIES colearn_learner_collaborative_core)
   add_dependencies(test_learner_collaborative colearn_learner_collaborative colearn_activation_sigmoid
                    colearn_activation_identity)
+  if(COLEARN_AVX512_KERNELS_BUILT)
+    find_program(COLEARN_OBJDUMP objdump REQUIRED)
+    add_test(NAME collaborative_avx512_confined
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/check_avx512_confined.sh ${COLEARN_OBJDUMP}
+                     $<TARGET_FILE:colearn_learner_collaborative>)
+  endif()
   # The test's reference implementations of the kernels compare bit for bit: same contraction.
   target_compile_options(test_learner_collaborative PRIVATE -ffp-contract=fast)
 endif()

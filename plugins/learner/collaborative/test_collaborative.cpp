@@ -1108,11 +1108,13 @@ TEST_CASE("collaborative: every mode's step and predict allocate nothing (throug
   const std::string kernels = GENERATE(as<std::string>{}, "reference", "fast");
   const bool skip = GENERATE(false, true);
   const std::string precision = GENERATE(as<std::string>{}, "float", "double");
-  INFO(update << ", kernels " << kernels << ", skip " << skip << ", " << precision);
+  const std::string bound = GENERATE(as<std::string>{}, "always", "as_needed");
+  INFO(update << ", kernels " << kernels << ", skip " << skip << ", " << precision << ", spectral_bound " << bound);
   auto learner = make_built({{"hidden", ints({30, 20, 10})},
                              {"precision", precision},
                              {"skip_zero_inputs", skip},
                              {"kernels", kernels},
+                             {"spectral_bound", bound},
                              {"update", update},
                              {"deferred_rank", std::int64_t{3}}});
   learner->setup(ProblemShape{40, 4, 0, 4}, 2);
