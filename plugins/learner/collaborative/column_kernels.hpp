@@ -72,7 +72,12 @@ struct Register {
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;   // 8 z + 8 delta of the 32 zmm registers
 constexpr int kMaxForwardLines = 10;  // a forward-only pass: 10 z (a whole W_1 column of 160 floats)
+// A forward-only pass prefetches the column this many ahead: with AVX-512 the hardware
+// prefetcher alone fed it at ~60 % of the read stream (docs/PERFORMANCE.md). The fused
+// pass is faster without (measured), and so is every pass on AVX2.
+constexpr int kPrefetchForward = 4;
 #else
+constexpr int kPrefetchForward = 0;
 constexpr int kMaxBlockVectors = 2;  // 2 x 2 ymm each for z and delta of the 16 registers (AVX)
 constexpr int kMaxForwardLines = 6;  // a forward-only pass keeps no delta: 6 x 2 ymm of z
 #endif
@@ -109,6 +114,14 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
     T* w = static_cast<T*>(__builtin_assume_aligned(W + c * ld, kColumnAlignment));
     const T a_c = kUpdate ? a[c] : T(0);
     const T b_c = kForward ? b[c] : T(0);
+    if constexpr (!kUpdate && kPrefetchForward > 0) {
+      // A forward alone: the lines of the column kPrefetchForward ahead (the list's, so
+      // zero-skipping prefetches what it will read). Never changes a number.
+      if (k + kPrefetchForward < n) {
+        const T* ahead = W + cols[k + kPrefetchForward] * ld;
+        for (int line = 0; line < kLines; ++line) __builtin_prefetch(ahead + line * CacheLine<T>::kLanes);
+      }
+    }
 #pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       V v;
