@@ -15,7 +15,7 @@ template <class T>
 void EngineT<T>::forward_deferred(Layer& L, const Vec& x, bool may_apply) {
   L.z.setZero();
   const bool apply = may_apply && L.deferred_count == rank_;
-  const Index* cols = L.all_columns.data();
+  const Index* cols = nullptr;  // every column (column_kernels.hpp)
   Index n = L.inputs;
   if (skip_zero_) {  // the columns where something happens
     Index* list = L.active_columns.data();
@@ -54,7 +54,7 @@ void EngineT<T>::push_deferred(Layer& L, const Vec& x_in) {
 template <class T>
 void EngineT<T>::flush_deferred(Layer& L) {
   if (L.deferred_count == 0) return;
-  const Index* cols = L.all_columns.data();
+  const Index* cols = nullptr;  // every column (column_kernels.hpp)
   Index n = L.inputs;
   if (skip_zero_) {
     Index* list = L.active_columns.data();
@@ -73,7 +73,7 @@ template <class T>
 typename EngineT<T>::Mat EngineT<T>::effective_weights(const Layer& L) const {
   Mat W = L.W;
   if (deferred_ && L.deferred_count > 0)  // the flush's own pass, on a copy: the same numbers
-    kernels_->rank_update(W.data(), L.ld, L.all_columns.data(), L.inputs, L.deferred_deltas.data(),
+    kernels_->rank_update(W.data(), L.ld, nullptr, L.inputs, L.deferred_deltas.data(),
                           L.deferred_count, L.deferred_inputs.data(), L.deferred_inputs.rows(), nullptr, nullptr);
   return W;
 }

@@ -71,7 +71,6 @@ class EngineT final : public Engine {
     Index deferred_count = 0;            // p
     Vec deferred_dots;                   // P: x_i . x of the current forward
     std::vector<char> deferred_nonzero;  // inputs: some pending x_i[c] != 0 (zero-skipping only)
-    std::vector<Index> all_columns;     // 0..inputs-1
     std::vector<Index> active_columns;  // scratch: the columns a zero-skipping pass visits
     const Activation* sigma = nullptr;
   };

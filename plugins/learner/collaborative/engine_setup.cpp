@@ -136,8 +136,6 @@ void EngineT<T>::allocate_buffers(Layer& L) {
     L.deferred_dots = Vec::Zero(rank_);
     L.deferred_nonzero.assign(static_cast<std::size_t>(L.inputs), 0);
   }
-  L.all_columns.resize(static_cast<std::size_t>(L.inputs));
-  for (Index c = 0; c < L.inputs; ++c) L.all_columns[static_cast<std::size_t>(c)] = c;
   L.active_columns.assign(static_cast<std::size_t>(L.inputs), 0);
 }
 

@@ -152,7 +152,7 @@ void EngineT<T>::flush() {
 template <class T>
 void EngineT<T>::forward_layer(Layer& L, const Vec& x_pending, const Vec& x) {
   L.z.setZero();
-  const Index* cols = L.all_columns.data();
+  const Index* cols = nullptr;  // every column (column_kernels.hpp)
   Index n = L.inputs;
   if (skip_zero_) {  // the columns where something happens
     Index* list = L.active_columns.data();
@@ -171,7 +171,7 @@ void EngineT<T>::forward_layer(Layer& L, const Vec& x_pending, const Vec& x) {
 
 template <class T>
 void EngineT<T>::flush_layer(Layer& L, const Vec& x_pending) {
-  const Index* cols = L.all_columns.data();
+  const Index* cols = nullptr;  // every column (column_kernels.hpp)
   Index n = L.inputs;
   if (skip_zero_) {
     Index* list = L.active_columns.data();

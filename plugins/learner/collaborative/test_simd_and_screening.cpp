@@ -111,9 +111,11 @@ void compare_tables(const ColumnKernelTable<T>& a, const ColumnKernelTable<T>& b
     const std::vector<T> xb = random_buffer<T>(static_cast<std::size_t>(inputs), rng);
     const std::vector<T> xs = random_buffer<T>(static_cast<std::size_t>(inputs * stride), rng);
     const std::vector<T> z0 = random_buffer<T>(static_cast<std::size_t>(ld), rng);
-    for (const std::vector<I>* cols : {&all, &some}) {
+    for (const std::vector<I>* list : {&all, &some, static_cast<std::vector<I>*>(nullptr)}) {
+      const std::vector<I>* cols = list ? list : &all;  // null: every column, without a list
+      const I* index = list ? list->data() : nullptr;
       const I n = static_cast<I>(cols->size());
-      INFO(lines << " cache lines, " << n << " columns");
+      INFO(lines << " cache lines, " << n << " columns" << (list ? "" : " (no list)"));
       auto same = [&](auto&& pass) {
         std::vector<T> Wa = W0, Wb = W0, za = z0, zb = z0;
         pass(a, Wa.data(), za.data());
@@ -122,20 +124,20 @@ void compare_tables(const ColumnKernelTable<T>& a, const ColumnKernelTable<T>& b
         CHECK(za == zb);
       };
       same([&](const ColumnKernelTable<T>& t, T* W, T* z) {
-        t.update_forward(W, ld, cols->data(), n, delta.data(), xa.data(), z, xb.data());
+        t.update_forward(W, ld, index, n, delta.data(), xa.data(), z, xb.data());
       });
       same([&](const ColumnKernelTable<T>& t, T* W, T* z) {
-        t.update(W, ld, cols->data(), n, delta.data(), xa.data(), z, xb.data());
+        t.update(W, ld, index, n, delta.data(), xa.data(), z, xb.data());
       });
       same([&](const ColumnKernelTable<T>& t, T* W, T* z) {
-        t.forward(W, ld, cols->data(), n, nullptr, nullptr, z, xb.data());
+        t.forward(W, ld, index, n, nullptr, nullptr, z, xb.data());
       });
       for (I p = 1; p <= p_max; p += 4) {
         same([&](const ColumnKernelTable<T>& t, T* W, T* z) {
-          t.rank_update_forward(W, ld, cols->data(), n, deltas.data(), p, xs.data(), stride, z, xb.data());
+          t.rank_update_forward(W, ld, index, n, deltas.data(), p, xs.data(), stride, z, xb.data());
         });
         same([&](const ColumnKernelTable<T>& t, T* W, T* z) {
-          t.rank_update(W, ld, cols->data(), n, deltas.data(), p, xs.data(), stride, z, xb.data());
+          t.rank_update(W, ld, index, n, deltas.data(), p, xs.data(), stride, z, xb.data());
         });
       }
     }
