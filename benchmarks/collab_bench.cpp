@@ -531,14 +531,21 @@ int main(int argc, char** argv) try {
         const double bw = best.read_write;
         // Fine-tuning reads and writes every weight once (fused W_j pass); pretraining reads
         // W_j (frozen) and reads+writes the heads and the collaborative layer.
+        // Pretraining's W_j bytes are only read, and this machine reads more slowly than it
+        // reads and writes at once (the read-only stream), so its bound takes each part at
+        // its own rate: W_j at the read-only rate, the heads and W_n at the read+write rate.
+        // (Counted at the read+write rate alone, as earlier versions did, it is printed too.)
         const double ft_bytes = 2.0 * t.weight_bytes;
-        const double pt_bytes = t.hidden_bytes + 2.0 * (t.weight_bytes - t.hidden_bytes);
+        const double head_bytes = 2.0 * (t.weight_bytes - t.hidden_bytes);
+        const double pt_bytes = t.hidden_bytes + head_bytes;
+        const double pt_seconds = t.hidden_bytes / best.read_only + head_bytes / bw;
         std::cout << fmt::format(
             "# bound {} net {}: weights {:.0f} KB, streams over that size (GB/s, best of 15): {}; "
-            "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain moves {:.0f} KB/sample -> bound "
-            "{:.0f} samples/s (compare the dense lines above)\n",
+            "fine-tune moves {:.0f} KB/sample -> bound {:.0f} samples/s; pretrain reads {:.0f} KB of W_j and moves "
+            "{:.0f} KB of heads -> bound {:.0f} samples/s (all at the read+write rate: {:.0f}) (compare the dense "
+            "lines above)\n",
             scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, measured, ft_bytes / 1024,
-            bw / ft_bytes, pt_bytes / 1024, bw / pt_bytes);
+            bw / ft_bytes, t.hidden_bytes / 1024, head_bytes / 1024, 1.0 / pt_seconds, bw / pt_bytes);
         // Any mode must at least read every weight once per sample (update: deferred reads
         // W_j and writes it every P samples): the read-only stream bounds it.
         std::cout << fmt::format(
