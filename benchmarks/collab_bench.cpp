@@ -38,6 +38,10 @@ void stream_update_avx512(float* p, std::size_t n, float a, float b);
 void stream_update_avx512(double* p, std::size_t n, double a, double b);
 float stream_read_avx512(const float* p, std::size_t n);
 double stream_read_avx512(const double* p, std::size_t n);
+float fma_chains_avx512(long rounds, float seed);
+double fma_chains_avx512(long rounds, double seed);
+long vector_lanes_avx512(float);
+long vector_lanes_avx512(double);
 }  // namespace colearn::bench
 #endif
 
@@ -346,6 +350,33 @@ Streams measure_streams(double bytes, const std::string& isa, void (*update)(T*,
   return {isa, 2.0 * moved / best_rw, moved / best_r};
 }
 
+/// Peak FMA rate (lanes of T per second, best of 5) of one instruction set's fma_chains.
+template <class T>
+double fma_rate(T (*chains)(long, T), long lanes) {
+  const long rounds = 4000000;
+  double best = 1e30;
+  T sink = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = Clock::now();
+    sink += chains(rounds, T(1) + static_cast<T>(rep));
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  if (sink < 0) std::cout << "";
+  return 24.0 * static_cast<double>(rounds) * static_cast<double>(lanes) / best;
+}
+
+/// The fastest FMA rate the learner's passes can use: AVX-512 where they run it.
+template <class T>
+double peak_fma_rate() {
+#if defined(COLEARN_AVX512_STREAMS)
+  if (::colearn::collaborative::avx512_column_kernels<T>() != nullptr) {
+    T (*chains)(long, T) = &::colearn::bench::fma_chains_avx512;
+    return fma_rate<T>(chains, ::colearn::bench::vector_lanes_avx512(T(0)));
+  }
+#endif
+  return fma_rate<T>(&::colearn::bench::fma_chains<T>, ::colearn::bench::vector_lanes<T>());
+}
+
 /// The streams of the build's instruction set and, where the learner runs AVX-512 passes,
 /// of AVX-512; the bound takes the faster.
 template <class T>
@@ -546,6 +577,16 @@ int main(int argc, char** argv) try {
             "lines above)\n",
             scalar == 4 ? "float" : "double", net, t.weight_bytes / 1024, measured, ft_bytes / 1024,
             bw / ft_bytes, t.hidden_bytes / 1024, head_bytes / 1024, 1.0 / pt_seconds, bw / pt_bytes);
+        // And the arithmetic: every mode does two FMAs per stored W_j element per sample
+        // (the forward, and law (14)'s update: rank 1 each sample or rank P every P samples).
+        const double fma_per_s = scalar == sizeof(float) ? peak_fma_rate<float>() : peak_fma_rate<double>();
+        const double fmas = 2.0 * t.hidden_bytes / static_cast<double>(scalar);
+        std::cout << fmt::format(
+            "# fma {} net {}: peak {:.1f} G FMA lanes/s; the W_j passes' {:.0f} k FMAs per fine-tuning sample take "
+            "{:.2f} us -> no mode exceeds {:.0f} samples/s ({:.2f}x the fine-tune bound); pretraining's {:.0f} k: "
+            "{:.2f} us\n",
+            scalar == 4 ? "float" : "double", net, fma_per_s / 1e9, fmas / 1e3, 1e6 * fmas / fma_per_s,
+            fma_per_s / fmas, fma_per_s / fmas / (bw / ft_bytes), fmas / 2e3, 0.5e6 * fmas / fma_per_s);
         // Any mode must at least read every weight once per sample (update: deferred reads
         // W_j and writes it every P samples): the read-only stream bounds it.
         std::cout << fmt::format(

@@ -54,5 +54,29 @@ T stream_read(const T* p, std::size_t n) {
   return sum;
 }
 
+/// `rounds` x 24 independent vector FMAs (enough chains to hide the FMA latency on any
+/// x86-64 of today): returns a value that depends on all of them. Timed by the caller,
+/// it gives this instruction set's peak FMA rate in lanes per second.
+template <class T>
+T fma_chains(long rounds, T seed) {
+  typedef T V __attribute__((vector_size(COLEARN_STREAM_BYTES)));
+  constexpr int kChains = 24;
+  V acc[kChains];
+  for (int j = 0; j < kChains; ++j) acc[j] = V{} + seed * static_cast<T>(j + 1);
+  const V a = V{} + static_cast<T>(0.999999), b = V{} + static_cast<T>(1e-7);
+  for (long i = 0; i < rounds; ++i)
+#pragma GCC unroll 24
+    for (int j = 0; j < kChains; ++j) acc[j] = acc[j] * a + b;
+  T sum = 0;
+  for (int j = 0; j < kChains; ++j) sum += acc[j][0];
+  return sum;
+}
+
+/// Lanes of T per vector of this instruction set.
+template <class T>
+constexpr long vector_lanes() {
+  return COLEARN_STREAM_BYTES / static_cast<long>(sizeof(T));
+}
+
 }  // inline namespace COLEARN_STREAM_ISA
 }  // namespace colearn::bench

@@ -13,5 +13,9 @@ void stream_update_avx512(float* p, std::size_t n, float a, float b) { stream_up
 void stream_update_avx512(double* p, std::size_t n, double a, double b) { stream_update(p, n, a, b); }
 float stream_read_avx512(const float* p, std::size_t n) { return stream_read(p, n); }
 double stream_read_avx512(const double* p, std::size_t n) { return stream_read(p, n); }
+float fma_chains_avx512(long rounds, float seed) { return fma_chains(rounds, seed); }
+double fma_chains_avx512(long rounds, double seed) { return fma_chains(rounds, seed); }
+long vector_lanes_avx512(float) { return vector_lanes<float>(); }
+long vector_lanes_avx512(double) { return vector_lanes<double>(); }
 
 }  // namespace colearn::bench
