@@ -1,6 +1,6 @@
 # The README's default run: the collaborative learner on real MNIST (scripts/fetch-data.sh),
 # 784-150-100-50 with a head at every depth and a collaborative layer, 3 pretraining epochs
-# (W_j frozen, L = 0.01 I) then 7 fine-tuning epochs: about 15 s on 2 cores.
+# (W_j frozen, L = 0.01 I) then 7 fine-tuning epochs: about 8 s on 2 cores.
 #   build/bin/colearn run experiments/default.yaml
 # The run folder (last line printed) holds metrics.csv, summary.json (accuracies of every
 # head and of the collaborative output; the convergence certificate) and plots/.
