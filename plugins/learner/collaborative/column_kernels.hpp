@@ -12,6 +12,10 @@
 
 #include <cstddef>
 
+#if defined(__FMA__)
+#include <immintrin.h>  // its functions are always inlined, never emitted under a shared name
+#endif
+
 #if defined(__AVX512F__)
 #define COLEARN_KERNEL_ISA isa_avx512
 #elif defined(__AVX__)
@@ -68,6 +72,35 @@ struct Register {
   static constexpr int kLanes = static_cast<int>(kRegisterBytes / sizeof(T));
   typedef T Vector __attribute__((vector_size(COLEARN_REGISTER_BYTES)));
 };
+
+/// a * b + c in every lane, rounded once: an FMA instruction wherever the build has FMA.
+/// Written out rather than left to the compiler's contraction of `a * b + c`, which GCC
+/// and clang decide differently, and clang differently for ymm and zmm code (seen under
+/// the sanitizer build: a 1-line block differed); the passes' numbers must not depend on
+/// either. Without FMA (COLEARN_ARCH=none) a multiply and an add, which nothing contracts.
+template <class V, class T>
+inline V multiply_add(V a, T b, V c) {
+#if defined(__FMA__)
+  if constexpr (sizeof(V) == 64 && sizeof(T) == 4) {
+#if defined(__AVX512F__)
+    return reinterpret_cast<V>(_mm512_fmadd_ps(reinterpret_cast<__m512>(a), _mm512_set1_ps(b), reinterpret_cast<__m512>(c)));
+#endif
+  } else if constexpr (sizeof(V) == 64 && sizeof(T) == 8) {
+#if defined(__AVX512F__)
+    return reinterpret_cast<V>(_mm512_fmadd_pd(reinterpret_cast<__m512d>(a), _mm512_set1_pd(b), reinterpret_cast<__m512d>(c)));
+#endif
+  } else if constexpr (sizeof(V) == 32 && sizeof(T) == 4) {
+    return reinterpret_cast<V>(_mm256_fmadd_ps(reinterpret_cast<__m256>(a), _mm256_set1_ps(b), reinterpret_cast<__m256>(c)));
+  } else if constexpr (sizeof(V) == 32 && sizeof(T) == 8) {
+    return reinterpret_cast<V>(_mm256_fmadd_pd(reinterpret_cast<__m256d>(a), _mm256_set1_pd(b), reinterpret_cast<__m256d>(c)));
+  } else if constexpr (sizeof(V) == 16 && sizeof(T) == 4) {
+    return reinterpret_cast<V>(_mm_fmadd_ps(reinterpret_cast<__m128>(a), _mm_set1_ps(b), reinterpret_cast<__m128>(c)));
+  } else if constexpr (sizeof(V) == 16 && sizeof(T) == 8) {
+    return reinterpret_cast<V>(_mm_fmadd_pd(reinterpret_cast<__m128d>(a), _mm_set1_pd(b), reinterpret_cast<__m128d>(c)));
+  }
+#endif
+  return a * b + c;
+}
 
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;   // 8 z + 8 delta of the 32 zmm registers
@@ -127,10 +160,10 @@ inline void row_block_pass(T* W, Index ld, const Index* cols, Index n, const T* 
       V v;
       __builtin_memcpy(&v, w + r * kLanes, sizeof(V));
       if constexpr (kUpdate) {
-        v = v + delta_block[r] * a_c;
+        v = multiply_add(delta_block[r], a_c, v);
         __builtin_memcpy(w + r * kLanes, &v, sizeof(V));
       }
-      if constexpr (kForward) z_block[r] = z_block[r] + v * b_c;
+      if constexpr (kForward) z_block[r] = multiply_add(v, b_c, z_block[r]);
     }
   }
   if constexpr (kForward)
@@ -210,13 +243,13 @@ inline void rank_block_pass(T* W, Index ld, const Index* cols, Index n, const T*
       for (int r = 0; r < kVectors; ++r) {
         V dv;
         __builtin_memcpy(&dv, d + r * kLanes, sizeof(V));
-        v[r] = v[r] + dv * x_ic;
+        v[r] = multiply_add(dv, x_ic, v[r]);
       }
     }
 #pragma GCC unroll 16
     for (int r = 0; r < kVectors; ++r) {
       __builtin_memcpy(w + r * kLanes, &v[r], sizeof(V));
-      if constexpr (kForward) z_block[r] = z_block[r] + v[r] * b[c];
+      if constexpr (kForward) z_block[r] = multiply_add(v[r], b[c], z_block[r]);
     }
   }
   if constexpr (kForward)
