@@ -908,38 +908,6 @@ namespace {
 
 /// Steps over p (pretrain, then two fine-tuning epochs); returns every step's diagnostics
 /// and the saved weights. `probe` makes predict(), weights() and save() calls in between.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define COLEARN_HAS_ASAN 1
-#endif
-#endif
-#ifndef COLEARN_HAS_ASAN
-#define COLEARN_HAS_ASAN 0
-#endif
-
-/// Whether two weight dumps (save_weights text) have the same layout and numbers within
-/// `relative` of each other.
-[[maybe_unused]] bool close_weights_text(const std::string& a, const std::string& b, double relative) {
-  std::istringstream in_a(a), in_b(b);
-  std::string word_a, word_b;
-  std::size_t numbers = 0;
-  while (in_a >> word_a) {
-    if (!(in_b >> word_b)) return false;
-    char* end_a = nullptr;
-    char* end_b = nullptr;
-    const double x = std::strtod(word_a.c_str(), &end_a), y = std::strtod(word_b.c_str(), &end_b);
-    const bool number_a = *end_a == '\0' && end_a != word_a.c_str(), number_b = *end_b == '\0' && end_b != word_b.c_str();
-    if (number_a != number_b) return false;
-    if (!number_a) {
-      if (word_a != word_b) return false;
-      continue;
-    }
-    ++numbers;
-    if (std::abs(x - y) > relative * std::max({std::abs(x), std::abs(y), 1e-3})) return false;
-  }
-  return numbers > 0 && !(in_b >> word_b);
-}
-
 std::pair<std::vector<VectorXd>, std::string> run_collaborative(std::map<std::string, ParamValue> given,
                                                                 const Problem& p, bool probe = false) {
   auto learner = make_core(std::move(given));
@@ -1060,16 +1028,9 @@ TEST_CASE("collaborative: update deferred with rank 1 is the sequential path bit
   deferred["deferred_rank"] = std::int64_t{1};
   const auto a = run_collaborative(sequential, p), b = run_collaborative(deferred, p);
   CHECK(same_diagnostics(a.first, b.first));
-#if defined(__SANITIZE_ADDRESS__) || COLEARN_HAS_ASAN
-  // The two kernels give the same numbers only where the compiler contracts a*b+c into an
-  // FMA alike in both (-ffp-contract=fast allows it, nothing requires it). GCC and plain
-  // clang do; clang with the sanitizers' instrumentation fused one product differently (one
-  // element of W2 one float rounding apart, scripts/sanitize.sh), so that build checks the
-  // saved weights to a few roundings instead.
-  CHECK(close_weights_text(a.second, b.second, precision == "float" ? 1e-6 : 1e-14));
-#else
+  // Bit for bit in every build, the sanitizers' included: the kernels write their FMAs out
+  // (column_kernels.hpp multiply_add) instead of leaving them to the compiler's contraction.
   CHECK(a.second == b.second);
-#endif
 }
 
 TEST_CASE("collaborative: update deferred is deterministic, predict, weights and save change nothing, "
