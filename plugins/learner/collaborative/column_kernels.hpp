@@ -105,9 +105,9 @@ inline V multiply_add(V a, T b, V c) {
 #if defined(__AVX512F__)
 constexpr int kMaxBlockVectors = 8;   // 8 z + 8 delta of the 32 zmm registers
 constexpr int kMaxForwardLines = 10;  // a forward-only pass: 10 z (a whole W_1 column of 160 floats)
-// A forward-only pass prefetches the column this many ahead: with AVX-512 the hardware
-// prefetcher alone fed it at ~60 % of the read stream (docs/PERFORMANCE.md). The fused
-// pass is faster without (measured), and so is every pass on AVX2.
+// A forward-only pass prefetches the column this many ahead: 3-8 % faster pretraining and
+// deferred forwards with AVX-512 (docs/PERFORMANCE.md). The fused pass was not faster with
+// a prefetch, nor the AVX2 passes, so they do without.
 constexpr int kPrefetchForward = 4;
 #else
 constexpr int kPrefetchForward = 0;
