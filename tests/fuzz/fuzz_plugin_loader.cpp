@@ -38,7 +38,15 @@ bool scan_in_child(const std::string& directory) {
     // Replace the sanitizer's handlers: here a signal is an outcome to report, not a bug.
     signal(SIGBUS, on_bus);
     for (int s : {SIGSEGV, SIGILL, SIGFPE, SIGABRT, SIGTRAP}) signal(s, on_crash);
-    alarm(10);
+    // A corrupt library can loop for ever in its initialisers; five seconds end the child.
+    // SIGALRM must be reset first: the child inherits libFuzzer's own SIGALRM handler (its
+    // unit timeout), which would otherwise catch the alarm and let the child run on.
+    signal(SIGALRM, SIG_DFL);
+    sigset_t alarm_only;
+    sigemptyset(&alarm_only);
+    sigaddset(&alarm_only, SIGALRM);
+    sigprocmask(SIG_UNBLOCK, &alarm_only, nullptr);
+    alarm(5);
     try {
       colearn::host::PluginRegistry registry;
       registry.scan({directory});
