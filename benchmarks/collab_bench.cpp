@@ -26,11 +26,11 @@
 #include <fmt/format.h>
 
 #include "colearn/error.hpp"
-#include "column_kernel_table.hpp"
-#include "stream_kernels.hpp"
 #include "colearn/plugin.hpp"
+#include "column_kernel_table.hpp"
 #include "host/paths.hpp"
 #include "host/plugin/registry.hpp"
+#include "stream_kernels.hpp"
 
 #if defined(COLEARN_AVX512_STREAMS)
 namespace colearn::bench {  // stream_kernels_avx512.cpp
@@ -40,8 +40,6 @@ float stream_read_avx512(const float* p, std::size_t n);
 double stream_read_avx512(const double* p, std::size_t n);
 float fma_chains_avx512(long rounds, float seed);
 double fma_chains_avx512(long rounds, double seed);
-long vector_lanes_avx512(float);
-long vector_lanes_avx512(double);
 }  // namespace colearn::bench
 #endif
 
@@ -362,7 +360,7 @@ double fma_rate(T (*chains)(long, T), long lanes) {
     best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   if (sink < 0) std::cout << "";
-  return 24.0 * static_cast<double>(rounds) * static_cast<double>(lanes) / best;
+  return ::colearn::bench::kFmaChains * static_cast<double>(rounds) * static_cast<double>(lanes) / best;
 }
 
 /// The fastest FMA rate the learner's passes can use: AVX-512 where they run it.
@@ -371,7 +369,7 @@ double peak_fma_rate() {
 #if defined(COLEARN_AVX512_STREAMS)
   if (::colearn::collaborative::avx512_column_kernels<T>() != nullptr) {
     T (*chains)(long, T) = &::colearn::bench::fma_chains_avx512;
-    return fma_rate<T>(chains, ::colearn::bench::vector_lanes_avx512(T(0)));
+    return fma_rate<T>(chains, static_cast<long>(64 / sizeof(T)));  // a zmm register
   }
 #endif
   return fma_rate<T>(&::colearn::bench::fma_chains<T>, ::colearn::bench::vector_lanes<T>());

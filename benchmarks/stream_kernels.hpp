@@ -19,6 +19,11 @@
 #endif
 
 namespace colearn::bench {
+
+/// Independent FMA chains in fma_chains: enough to hide the FMA latency on any x86-64 of
+/// today.
+constexpr int kFmaChains = 24;
+
 inline namespace COLEARN_STREAM_ISA {
 
 /// p[i] = p[i] * a + b over n values (p on a cache line, n a multiple of 64 bytes' worth).
@@ -54,21 +59,19 @@ T stream_read(const T* p, std::size_t n) {
   return sum;
 }
 
-/// `rounds` x 24 independent vector FMAs (enough chains to hide the FMA latency on any
-/// x86-64 of today): returns a value that depends on all of them. Timed by the caller,
-/// it gives this instruction set's peak FMA rate in lanes per second.
+/// `rounds` x kFmaChains independent vector FMAs: returns a value that depends on all of
+/// them. Timed by the caller, it gives this instruction set's peak FMA rate.
 template <class T>
 T fma_chains(long rounds, T seed) {
   typedef T V __attribute__((vector_size(COLEARN_STREAM_BYTES)));
-  constexpr int kChains = 24;
-  V acc[kChains];
-  for (int j = 0; j < kChains; ++j) acc[j] = V{} + seed * static_cast<T>(j + 1);
+  V acc[kFmaChains];
+  for (int j = 0; j < kFmaChains; ++j) acc[j] = V{} + seed * static_cast<T>(j + 1);
   const V a = V{} + static_cast<T>(0.999999), b = V{} + static_cast<T>(1e-7);
   for (long i = 0; i < rounds; ++i)
 #pragma GCC unroll 24
-    for (int j = 0; j < kChains; ++j) acc[j] = acc[j] * a + b;
+    for (int j = 0; j < kFmaChains; ++j) acc[j] = acc[j] * a + b;
   T sum = 0;
-  for (int j = 0; j < kChains; ++j) sum += acc[j][0];
+  for (int j = 0; j < kFmaChains; ++j) sum += acc[j][0];
   return sum;
 }
 

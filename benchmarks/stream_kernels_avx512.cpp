@@ -15,7 +15,5 @@ float stream_read_avx512(const float* p, std::size_t n) { return stream_read(p, 
 double stream_read_avx512(const double* p, std::size_t n) { return stream_read(p, n); }
 float fma_chains_avx512(long rounds, float seed) { return fma_chains(rounds, seed); }
 double fma_chains_avx512(long rounds, double seed) { return fma_chains(rounds, seed); }
-long vector_lanes_avx512(float) { return vector_lanes<float>(); }
-long vector_lanes_avx512(double) { return vector_lanes<double>(); }
 
 }  // namespace colearn::bench

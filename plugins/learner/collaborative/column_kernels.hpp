@@ -78,28 +78,23 @@ struct Register {
 /// and clang decide differently, and clang differently for ymm and zmm code (seen under
 /// the sanitizer build: a 1-line block differed); the passes' numbers must not depend on
 /// either. Without FMA (COLEARN_ARCH=none) a multiply and an add, which nothing contracts.
+/// V is always Register<T>::Vector, a register of the build's width.
 template <class V, class T>
 inline V multiply_add(V a, T b, V c) {
-#if defined(__FMA__)
-  if constexpr (sizeof(V) == 64 && sizeof(T) == 4) {
+  static_assert(sizeof(V) == kRegisterBytes, "a register of the build's width");
 #if defined(__AVX512F__)
+  if constexpr (sizeof(T) == 4)
     return reinterpret_cast<V>(_mm512_fmadd_ps(reinterpret_cast<__m512>(a), _mm512_set1_ps(b), reinterpret_cast<__m512>(c)));
-#endif
-  } else if constexpr (sizeof(V) == 64 && sizeof(T) == 8) {
-#if defined(__AVX512F__)
+  else
     return reinterpret_cast<V>(_mm512_fmadd_pd(reinterpret_cast<__m512d>(a), _mm512_set1_pd(b), reinterpret_cast<__m512d>(c)));
-#endif
-  } else if constexpr (sizeof(V) == 32 && sizeof(T) == 4) {
+#elif defined(__FMA__)
+  if constexpr (sizeof(T) == 4)
     return reinterpret_cast<V>(_mm256_fmadd_ps(reinterpret_cast<__m256>(a), _mm256_set1_ps(b), reinterpret_cast<__m256>(c)));
-  } else if constexpr (sizeof(V) == 32 && sizeof(T) == 8) {
+  else
     return reinterpret_cast<V>(_mm256_fmadd_pd(reinterpret_cast<__m256d>(a), _mm256_set1_pd(b), reinterpret_cast<__m256d>(c)));
-  } else if constexpr (sizeof(V) == 16 && sizeof(T) == 4) {
-    return reinterpret_cast<V>(_mm_fmadd_ps(reinterpret_cast<__m128>(a), _mm_set1_ps(b), reinterpret_cast<__m128>(c)));
-  } else if constexpr (sizeof(V) == 16 && sizeof(T) == 8) {
-    return reinterpret_cast<V>(_mm_fmadd_pd(reinterpret_cast<__m128d>(a), _mm_set1_pd(b), reinterpret_cast<__m128d>(c)));
-  }
-#endif
+#else
   return a * b + c;
+#endif
 }
 
 #if defined(__AVX512F__)
@@ -291,8 +286,8 @@ void rank_columns_pass(T* W, Index ld, const Index* cols, Index n, const T* delt
     rank_columns_pass_blocks<T, kForward, false>(W, ld, cols, n, deltas, p, xs, stride, z, b);
 }
 
-/// q_i = sum over the listed columns (all n when cols is null) of xs[c * stride + i] b_c, for i < p (q is overwritten),
-/// eight i at a time in registers (stride a multiple of 8, the rows i >= p anything finite).
+/// q_i = sum over the listed columns (all n when cols is null) of xs[c * stride + i] b_c,
+/// for i < p (q is overwritten), eight i at a time in registers (stride a multiple of 8, the rows i >= p anything finite).
 template <class T>
 void pending_dots(const Index* cols, Index n, const T* xs, Index stride, Index p, const T* b, T* q) {
   if constexpr (8 * sizeof(T) > static_cast<std::size_t>(kRegisterBytes)) {

@@ -65,8 +65,8 @@ EngineT<T>::EngineT(const CollaborativeSpec& spec, const ProblemShape& shape, st
     L.inputs = fan_in + bias_;
     L.ld = (L.units + kRowPad - 1) / kRowPad * kRowPad;
     L.sigma = spec.hidden_activations[static_cast<std::size_t>(l)].get();
-    // W_j starts on a cache line: a pass then loads whole lines (the AVX-512 one runs ~1.6x
-    // slower on W_j shifted by half a line), whatever address Eigen's allocator returns.
+    // W_j starts on a cache line, whatever address Eigen's allocator returns (32 bytes in a
+    // portable build): a zmm load of the AVX-512 passes then never straddles two lines.
     L.W_storage = Vec::Zero(L.ld * L.inputs + kRowPad);
     const auto address = reinterpret_cast<std::uintptr_t>(L.W_storage.data());
     const Index offset = static_cast<Index>((64 - address % 64) % 64 / sizeof(T));
