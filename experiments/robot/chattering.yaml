@@ -5,7 +5,7 @@
 # paper's, delay-aware) x 5 seeds (240 runs), each: collect 40 s around C1, 25 pretraining
 # + 15 fine-tuning epochs, 30 s of frozen then online tracking. Measures: docs/robot.md.
 #   build/bin/colearn run experiments/robot/chattering.yaml -j 2 --quiet
-#   experiments/robot/chatter_chart.sh <the printed sweep folder>
+# Its figures (below; docs/figures.md) go to the sweep folder's figures/.
 defaults:
   - offline_vs_online
 name: robot_chattering
@@ -35,3 +35,37 @@ sweep:
     # the paper's gain rule, or one that knows the loop's delay (docs/delay-aware-gain.md)
     learner.params.online.delay_aware: [false, true]
   seeds: [1, 2, 3, 4, 5]
+  labels:
+    plant.params: [ideal, latency1, latency2, noise]
+    learner.params.online.delay_aware: [paper_rule, delay_aware]
+figures:
+  # The paper's figure (reference input and tracking error), one seed of one plant condition:
+  # Leaky ReLU against sigmoid, each under the paper's gain rule and the delay-aware one.
+  - name: paper_figure
+    kind: trace
+    title: "online tracking of C1, commands one period late, seed 1"
+    select:
+      plant.params: latency1
+      control.track.learning_signal: commanded
+      learner.params.hidden_activation: [leaky_relu, sigmoid]
+      seed: 1
+    panels:
+      - {table: tracking_online.csv, column: q_dot_cmd0, title: "q_dot_cmd, joint 0", y_label: "rad/s"}
+      - {table: tracking_online.csv, column: q_dot_cmd1, title: "q_dot_cmd, joint 1", y_label: "rad/s"}
+      - {table: tracking_online.csv, column: q_dot_cmd2, title: "q_dot_cmd, joint 2", y_label: "rad/s"}
+      - {table: tracking_online.csv, column: error_norm, title: "tracking error ||x - x_d||", y_label: "mm", scale: 1000}
+  # Chattering per cell: the share of q_dot_cmd's power above 5 Hz, mean and std over the seeds.
+  - name: chatter_share
+    kind: cells
+    title: "share of q_dot_cmd power above 5 Hz (mean, std over 5 seeds); target 1e-3"
+    measures: [online_chatter_hf, frozen_chatter_hf]
+    y_label: "share of power above 5 Hz (1, log scale)"
+    log_y: true
+    lines: [1.0e-3]
+  - name: tracking_rms
+    kind: cells
+    title: "C1 tracking RMS error per cell (mean, std over 5 seeds)"
+    measures: [online_rms_error, frozen_rms_error]
+    scale: 1000
+    y_label: "RMS error (mm, log scale)"
+    log_y: true

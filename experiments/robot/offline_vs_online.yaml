@@ -58,3 +58,12 @@ control:
   measures:
     cutoff_hz: 5.0
     skip: 0.0
+# The paper's two tracking-error panels (its offline and online C1 figures), drawn into the
+# run folder's figures/ (docs/figures.md); a sweep built on this file draws it per point.
+figures:
+  - name: tracking_error_panels
+    kind: trace
+    title: "C1 tracking error ||x - x_d||: offline weights (frozen) and online learning (eq. 47)"
+    panels:
+      - {table: tracking_frozen.csv, column: error_norm, title: "offline: frozen weights", y_label: "error (mm)", scale: 1000}
+      - {table: tracking_online.csv, column: error_norm, title: "online learning", y_label: "error (mm)", scale: 1000}

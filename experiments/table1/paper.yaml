@@ -39,3 +39,14 @@ sources:  # row -> column -> EXPERIMENT:METRIC (the runs' experiment names)
     {sgd_train: "table1_sgd_d6:train_acc_output", sgd_test: "table1_sgd_d6:test_acc_output",
      sub_train: "table1_collab_depth6:train_acc_sub6", sub_test: "table1_collab_depth6:test_acc_sub6"}
 scale: 100
+# `colearn report ... --reference paper.yaml --figures DIR` draws these into DIR/figures/
+# (experiments/table1/run.sh does): ours (mean, std over seeds) beside the paper's value.
+figures:
+  - name: table1_test_accuracy
+    title: "Table I: MNIST test accuracy per depth, colearn beside the paper"
+    y_label: "test accuracy (%)"
+    columns: [sgd_test, sub_test, collab_test]
+  - name: table1_train_accuracy
+    title: "Table I: MNIST training accuracy per depth, colearn beside the paper"
+    y_label: "training accuracy (%)"
+    columns: [sgd_train, sub_train, collab_train]

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Reruns the Table I study on real MNIST and prints it beside the paper's numbers.
+# Reruns the Table I study on real MNIST and prints it beside the paper's numbers; draws
+# its figures into OUT_DIR/figures/ and the results page OUT_DIR/report.html.
 # Usage: experiments/table1/run.sh [OUT_DIR]   (default runs/table1)
 # The seven runs are independent single-threaded processes: JOBS of them (default: the
 # number of cores) run at once, the two long collaborative runs first, so that the short
@@ -25,5 +26,7 @@ folders=()
 for f in "${printed[@]}"; do
   [[ -s $folder_of/$f ]] && folders+=("$(cat "$folder_of/$f")") || echo "table1: the $f run did not finish" >&2
 done
-"$COLEARN" report "${folders[@]}" --reference "$HERE/paper.yaml" | tee "$OUT/table1.md"
+# The table, its figures (OUT/figures/) and the results page over OUT (OUT/report.html).
+"$COLEARN" report "${folders[@]}" --reference "$HERE/paper.yaml" --figures "$OUT" | tee "$OUT/table1.md"
+"$COLEARN" report "$OUT" --html > /dev/null
 exit "$failed"

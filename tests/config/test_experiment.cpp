@@ -278,3 +278,62 @@ TEST_CASE("experiment: the repository's experiment files pass the host's validat
   }
   if (checked == 0) WARN("no experiment files under " << root.string());
 }
+
+TEST_CASE("experiment: figures name real axes and values, each kind its own keys", "[config][experiment][figures]") {
+  TempDir tmp;
+  const std::string file = tmp.file("exp.yaml");
+  const std::string sweep = "learner: {params: {hidden_activation: sigmoid, l0: 0.01}}\n"
+                            "sweep:\n"
+                            "  grid:\n"
+                            "    learner.params.hidden_activation: [sigmoid, tanh]\n"
+                            "    learner.params.l0: [0.01, 0.05, 0.1]\n"
+                            "  seeds: [1, 2, 3]\n"
+                            "  labels: {learner.params.l0: [small, medium, large]}\n";
+  const auto with = [&](const std::string& figures) { return minimal(tmp) + sweep + "figures:\n" + figures; };
+
+  const Experiment ok = parse_text(tmp, with("  - {name: share, measures: [test_acc_collab], log_y: true, lines: [0.001]}\n"
+                                             "  - name: trace\n"
+                                             "    kind: trace\n"
+                                             "    select: {learner.params.l0: [small, 0.1], seed: 2}\n"
+                                             "    panels: [{table: metrics.csv, column: test_acc_collab}]\n"));
+  REQUIRE(ok.figures.size() == 2);
+  CHECK(ok.figures[0].kind == "cells");
+  CHECK(ok.figures[0].lines == std::vector<double>{0.001});
+  CHECK(ok.figures[1].select[0].second == std::vector<std::string>{"small", "0.1"});
+  CHECK(ok.figures[1].panels[0].title == "metrics.csv: test_acc_collab");
+  CHECK_FALSE(ok.figures[1].per_run());
+
+  const LocatedError axis = parse_error(tmp, with("  - {name: a, measures: [m], select: {learner.params.lo: 0.01}}\n"));
+  CHECK(axis.where().str() == file + ":10:39");
+  CHECK_THAT(axis.message(), Catch::Contains("figures[0].select: 'learner.params.lo' is not an axis of the sweep; did "
+                                             "you mean 'learner.params.l0'?"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, measures: [m], select: {learner.params.l0: huge}}\n")),
+                    Catch::Contains("figures[0].select.learner.params.l0: 'huge' is not a value of this axis; its "
+                                    "values: 0.01, small, 0.05, medium, 0.1, large"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, measures: [m], select: {seed: 1}}\n")),
+                    Catch::Contains("a cells figure shows the mean over the seeds; select no seed"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a}\n")), Catch::Contains("missing required key 'measures'"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {measures: [m]}\n")), Catch::Contains("missing required key 'name'"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, measures: [m]}\n  - {name: a, measures: [n]}\n")),
+                    Catch::Contains("figures[1]: a second figure named 'a'"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, measure: [m]}\n")),
+                    Catch::Contains("figures[0]: unknown key 'measure'; did you mean 'measures'?"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, kind: bars, measures: [m]}\n")),
+                    Catch::Contains("figures[0].kind") && Catch::Contains("cells, trace"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: ../a, measures: [m]}\n")),
+                    Catch::Contains("figures[0].name: expected letters, digits"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, kind: trace, measures: [m], panels: [{table: t.csv, column: c}]}\n")),
+                    Catch::Contains("figures[0].measures: only a cells figure has measures"));
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, kind: trace, panels: [{table: t.csv}]}\n")),
+                    Catch::Contains("figures[0].panels[0]") && Catch::Contains("column"));
+  // A trace draws one curve per run it selects: 18 are too many...
+  CHECK_THROWS_WITH(parse_text(tmp, with("  - {name: a, kind: trace, select: {seed: [1, 2, 3]},"
+                                         " panels: [{table: t.csv, column: c}]}\n")),
+                    Catch::Contains("at most 12; its select leaves 18 runs"));
+  // ... while a trace without select is each run's own figure, drawn in its folder.
+  const Experiment per_run = parse_text(tmp, with("  - {name: a, kind: trace, panels: [{table: t.csv, column: c}]}\n"));
+  CHECK(per_run.figures[0].per_run());
+  // Without a sweep there is nothing to select.
+  CHECK_THROWS_WITH(parse_text(tmp, minimal(tmp) + "figures: [{name: a, measures: [m], select: {seed: 1}}]\n"),
+                    Catch::Contains("this experiment has no sweep, so nothing to select from"));
+}

@@ -5,6 +5,7 @@
 // (and a tiny MNIST-format data set through $COLEARN_DATA_DIR), so the files and the
 // commands are the README's own. Every run must complete; `report` must read the sweep.
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,6 +20,9 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+/// gnuplot draws the figures; without it they are warned about, their data still written.
+bool gnuplot_on_path() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
 using colearn::test::CliRun;
 
@@ -112,6 +116,9 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   CHECK(robot_summary["status"] == "completed");
   CHECK(robot_summary["final"].contains("online_rms_error"));
   CHECK(fs::exists(folder / "robot_log.csv"));
+  // Its declared figure (the paper's two tracking-error panels) and the numbers' sources.
+  CHECK(fs::exists(folder / "figures" / "tracking_error_panels.csv"));
+  if (gnuplot_on_path()) CHECK(fs::file_size(folder / "figures" / "tracking_error_panels.png") > 1000);
 
   // The dynamic arm: its default model is found from any working directory (colearn:ur5e.xml).
   const CliRun dynamic = in_folder(tmp, cwd, from(prefix, kMujocoOfflineVsOnline) + kSmallControl + " --quiet");
@@ -130,12 +137,20 @@ void run_the_readme(const colearn::test::TempDir& tmp, const fs::path& cwd, cons
   folder = new_folder(runs, seen);
   std::size_t points = 0;
   for (const auto& entry : fs::directory_iterator(folder)) {
-    if (!entry.is_directory()) continue;
+    if (!entry.is_directory() || entry.path().filename() == "figures") continue;
     ++points;
     INFO(entry.path());
     CHECK(summary_of(entry.path())["status"] == "completed");
   }
   CHECK(points == 48);
+  // The study's figures, from its one command (issue 22): the paper's figure, the share of
+  // power above 5 Hz and the tracking RMS per cell; the page shows them.
+  for (const char* figure : {"paper_figure", "chatter_share", "tracking_rms"}) {
+    INFO(figure);
+    CHECK(fs::exists(folder / "figures" / (std::string(figure) + ".csv")));
+    if (gnuplot_on_path()) CHECK(fs::file_size(folder / "figures" / (std::string(figure) + ".svg")) > 1000);
+  }
+  if (gnuplot_on_path()) CHECK_THAT(colearn::test::slurp(folder / "report.html"), Catch::Contains("figures/paper_figure.png"));
 
   const CliRun report = in_folder(tmp, cwd, "report runs/" + folder.filename().string());
   INFO(report.err);

@@ -210,6 +210,8 @@ sweep:
     control.track.learning_signal: [commanded]
     learner.params.online.delay_aware: [false]
   seeds: [2]
+  labels: {plant.params: [latency1], learner.params.online.delay_aware: [paper_rule]}
+figures: []  # the study's select values its other cells
 )";
   const fs::path sweep = w.run("robot/pinned_point.yaml", {});
   std::vector<fs::path> points;

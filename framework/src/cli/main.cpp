@@ -141,7 +141,7 @@ const Verb kVerbs[] = {
   structured key (a plugin section, a nested section, a list of maps) shows its shape.
   --json: the same as JSON.
 )"},
-    {"report", "PATH... [--metrics LIST] [--at WHEN] [--sort COLUMN] [--group-by KEYS] [--format md|csv|json|html] [--html] [--reference FILE]",
+    {"report", "PATH... [--metrics LIST] [--at WHEN] [--sort COLUMN] [--group-by KEYS] [--format md|csv|json|html] [--html] [--reference FILE [--figures DIR]]",
      "Compares runs: their status, certificate, the keys that differ between them and their headline metrics.",
      R"(  One row per run under the PATHs (run folders, sweep folders, folders holding them, nested;
   a sweep's points named SWEEP/POINT): its status (killed when its process is gone), where
@@ -162,6 +162,8 @@ const Verb kVerbs[] = {
     --html           write report.html into the one folder given (sortable, filterable
                      table, figures, links to each run's files; what --format html shows)
     --reference FILE the runs' means beside reference numbers instead (docs/experiments.md)
+    --figures DIR    with --reference: draw the reference file's figures (ours beside its
+                     numbers) into DIR/figures/ (PNG, SVG and the numbers drawn as CSV)
 )"},
     {"kinematics", "q=Q0,.. [--plant NAME] [PARAM=VALUE ...]", "Prints a plant's model (x, J) as JSON.",
      R"(  Prints the plant's model at joint angles q (rad) as JSON {q, x, J} (J row-major), to check
@@ -423,6 +425,7 @@ int command_report(const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (named(a, "--reference")) options.reference = option_value(args, i, "--reference");
+    else if (named(a, "--figures")) options.figures_folder = option_value(args, i, "--figures");
     else if (named(a, "--format")) options.format = option_value(args, i, "--format");
     else if (named(a, "--metrics")) {
       options.metrics = comma_list(option_value(args, i, "--metrics"));

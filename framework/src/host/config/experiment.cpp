@@ -342,6 +342,7 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   }
   if (const Node* v = top.get("sweep"); v && !v->is_null()) exp.sweep = read_sweep(*v, root);
   exp.launcher = read_launcher_settings(top.get("launcher"), file_start);
+  exp.figures = read_figures(top.get("figures"), exp.sweep);
   return exp;
 }
 

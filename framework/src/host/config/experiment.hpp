@@ -13,6 +13,7 @@
 #include "colearn/params.hpp"
 #include "colearn/plugin.hpp"
 #include "host/config/bind.hpp"
+#include "host/config/figure_settings.hpp"
 #include "host/config/launcher_settings.hpp"
 #include "host/config/node.hpp"
 
@@ -92,6 +93,8 @@ struct Experiment {
   Sweep sweep;
   Output output;
   LauncherSettings launcher;  // where a sweep's points run (host/config/launcher_settings.hpp)
+  /// The study's figures (host/config/figure_settings.hpp), drawn when the run or sweep ends.
+  std::vector<FigureSpec> figures;
   Node resolved;  // the composed tree, overrides applied: written as config.yaml
   /// The command-line overrides as typed (a sweep point: the sweep's, its axes' values in
   /// place of the multirun ones), for the run's record (overrides.yaml, its folder name).

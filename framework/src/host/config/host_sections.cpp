@@ -31,7 +31,10 @@ const HostSection& top_schema() {
        {"evaluation", "section evaluation", "when the learner is evaluated", std::nullopt, "", "evaluation"},
        {"output", "section output", "where run folders go", std::nullopt, "", "output"},
        {"sweep", "section sweep", "a grid of runs"},
-       {"launcher", "section launcher", "where a sweep's points run"}}};
+       {"launcher", "section launcher", "where a sweep's points run"},
+       {"figures", "list of {name, kind, ...} (section figures[i])",
+        "figures drawn across the runs of the study when it ends (docs/figures.md)", std::nullopt, "", "figures[i]",
+        true}}};
   return section;
 }
 
@@ -138,6 +141,44 @@ const HostSection& launcher_schema() {
   return section;
 }
 
+const HostSection& figure_schema() {
+  static const HostSection section{
+      "figures[i]",
+      "one figure of the study, drawn into figures/ of the run or sweep folder (docs/figures.md)",
+      {ParamSpec::string("name", "", "the file name: figures/NAME.png, .svg and .csv (the numbers drawn)"),
+       ParamSpec::string("kind", "cells",
+                         "cells: final measures per sweep cell, mean and std over the seeds; trace: time series "
+                         "of chosen runs")
+           .one_of({"cells", "trace"}),
+       ParamSpec::string("title", "", "the figure's title; default: its name"),
+       ParamSpec::string("x_label", "", "cells: under the categories; trace: default 't (s)'"),
+       ParamSpec::string("y_label", "", "cells: the measures' axis, with its unit"),
+       ParamSpec::boolean("log_y", false, "cells: a logarithmic y axis"),
+       ParamSpec::real_list("lines", {}, "horizontal reference lines at these y (a target)"),
+       ParamSpec::string_list("measures", {}, "cells: final measures (summary.json's final), one bar each"),
+       ParamSpec::real("scale", 1.0, "cells: the measures times this (m -> mm: 1000)"),
+       ParamSpec::string("x", "t", "trace: the x column of the panels' tables")},
+      {{"panels", "list of {table, column, ...} (section figures[i].panels[j])",
+        "trace: one panel per table column, one curve per chosen run", std::nullopt, "", "figures[i].panels[j]", true},
+       {"select", "map of grid key (or seed) -> value or label",
+        "which cells (cells) or runs (trace) are drawn: those with these axis values"}}};
+  return section;
+}
+
+const HostSection& figure_panel_schema() {
+  static const HostSection section{
+      "figures[i].panels[j]",
+      "one panel of a trace figure",
+      {ParamSpec::string("table", "", "a CSV table of the run folder, e.g. tracking_online.csv"),
+       ParamSpec::string("column", "", "its column, by name, e.g. error_norm"),
+       ParamSpec::string("title", "", "the panel's title; default: TABLE: COLUMN"),
+       ParamSpec::string("y_label", "", "the panel's y axis, with its unit"),
+       ParamSpec::real("scale", 1.0, "the column's values times this (m -> mm: 1000)"),
+       ParamSpec::boolean("log_y", false, "a logarithmic y axis")},
+      {}};
+  return section;
+}
+
 std::vector<std::string> HostSection::structured_names() const {
   std::vector<std::string> names;
   for (const StructuredKey& key : structured) names.push_back(key.name);
@@ -146,7 +187,7 @@ std::vector<std::string> HostSection::structured_names() const {
 
 std::vector<const HostSection*> host_sections() {
   return {&top_schema(), &schedule_schema(), &phase_schema(), &evaluation_schema(), &output_schema(),
-          &sweep_schema(), &launcher_schema()};
+          &sweep_schema(), &launcher_schema(), &figure_schema(), &figure_panel_schema()};
 }
 
 }  // namespace colearn::host::config

@@ -41,7 +41,8 @@ struct HostSection {
 /// The shape of a `{plugin: NAME, params: {...}}` key.
 inline constexpr const char* kPluginSectionShape = "{plugin: NAME, params: {...}}";
 
-/// Top level, schedule, schedule.phases[i], evaluation, output, sweep, launcher (tasks add theirs).
+/// Top level, schedule, schedule.phases[i], evaluation, output, sweep, launcher, figures[i]
+/// and figures[i].panels[j] (tasks add theirs).
 const HostSection& top_schema();
 const HostSection& schedule_schema();
 const HostSection& phase_schema();
@@ -49,6 +50,8 @@ const HostSection& evaluation_schema();
 const HostSection& output_schema();
 const HostSection& sweep_schema();
 const HostSection& launcher_schema();
+const HostSection& figure_schema();
+const HostSection& figure_panel_schema();
 
 /// All of the above, in file order.
 std::vector<const HostSection*> host_sections();

@@ -18,6 +18,7 @@
 #include "host/run/building/plugin_build.hpp"
 #include "host/report/report.hpp"
 #include "host/run/plots/metric_plots.hpp"
+#include "host/run/plots/study_figures.hpp"
 #include "host/run/files/provenance.hpp"
 #include "host/run/files/run_state.hpp"
 #include "host/run/files/summary.hpp"
@@ -191,10 +192,25 @@ void settle_outcome(RunContext& ctx, bool resumed) {
   }
 }
 
-/// The run folder's plots; a plot that fails is a warning, never the run's failure.
+/// The run folder's plots (output.plots) and the experiment's `figures:` (a single run is a
+/// study of one run; a figure of each run only with output.plots, as the other plots); a
+/// plot that fails is a warning, never the run's failure.
 void draw_plots(RunContext& ctx) {
   try {
-    for (const std::string& problem : plot_metrics(ctx.folder)) {
+    std::vector<std::string> problems;
+    if (ctx.experiment.output.plots) problems = plot_metrics(ctx.folder);
+    std::vector<config::FigureSpec> figures;
+    for (const config::FigureSpec& f : ctx.experiment.figures)
+      if (!f.per_run() || ctx.experiment.output.plots) figures.push_back(f);
+    if (!figures.empty()) {
+      StudyRun run;
+      run.folder = ctx.folder.path();
+      run.completed = ctx.summary.status == RunStatus::Completed;
+      run.finals = ctx.summary.final_metrics;
+      for (std::string& problem : draw_study_figures(figures, {run}, ctx.folder.path()))
+        problems.push_back(std::move(problem));
+    }
+    for (const std::string& problem : problems) {
       ctx.log.warn("plots: {}", problem);
       ctx.summary.warnings.push_back("plots: " + problem);
     }
@@ -291,7 +307,7 @@ RunResult run_in_folder(const config::Experiment& experiment, const PluginRegist
     ctx.log.warn("run failed: {}", ctx.summary.message);
   }
   settle_outcome(ctx, resume != nullptr);
-  if (experiment.output.plots) draw_plots(ctx);
+  draw_plots(ctx);
 
   heartbeat.reset();  // stopped before the final summary, so nothing overwrites it
   times.finished = timestamp_iso8601();

@@ -30,6 +30,7 @@
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_log.hpp"
 #include "host/run/files/run_state.hpp"
+#include "host/run/plots/study_figures.hpp"
 #include "host/run/state/checkpoint_values.hpp"
 #include "host/run/state/run_checkpoint.hpp"
 #include "host/engine/launchers/launcher.hpp"
@@ -204,7 +205,8 @@ std::vector<std::string> point_overrides(const config::Experiment& experiment, c
 
 config::Experiment point_experiment(const config::Experiment& experiment, const SweepPoint& point) {
   // The root without its `sweep:` (which may hold thousands of values) and its `launcher:`
-  // (where the points run, not what they compute): copied per point.
+  // (where the points run, not what they compute), and of its `figures:` only those of each
+  // run (the sweep's are drawn across the points): copied per point.
   const config::Node& resolved = experiment.resolved;
   config::Node base;
   base.kind = resolved.kind;
@@ -213,7 +215,19 @@ config::Experiment point_experiment(const config::Experiment& experiment, const 
   base.quoted = resolved.quoted;
   base.items = resolved.items;
   for (std::size_t i = 0; i < resolved.entries.size(); ++i) {
-    if (resolved.entries[i].first == "sweep" || resolved.entries[i].first == "launcher") continue;
+    const std::string& key = resolved.entries[i].first;
+    if (key == "sweep" || key == "launcher") continue;
+    if (key == "figures") {
+      config::Node own = resolved.entries[i].second;
+      own.items.clear();
+      for (std::size_t f = 0; f < experiment.figures.size(); ++f)
+        if (experiment.figures[f].per_run() && f < resolved.entries[i].second.items.size())
+          own.items.push_back(resolved.entries[i].second.items[f]);
+      if (own.items.empty()) continue;
+      base.entries.emplace_back(key, std::move(own));
+      base.key_where.push_back(i < resolved.key_where.size() ? resolved.key_where[i] : resolved.where);
+      continue;
+    }
     base.entries.push_back(resolved.entries[i]);
     base.key_where.push_back(i < resolved.key_where.size() ? resolved.key_where[i] : resolved.where);
   }
@@ -391,8 +405,43 @@ void write_sweep_page(const SweepRun& s) {
   }
 }
 
-/// sweep.csv and sweep.md over every point, the outcome on the console and in sweep.log;
-/// returns the exit code.
+/// The sweep's `figures:` (those not of each run) from its points (run/plots/
+/// study_figures.hpp), drawn whatever output.plots says (they were asked for by name); a
+/// figure that cannot be drawn is a warning in sweep.log.
+void draw_sweep_figures(const SweepRun& s, const std::vector<SweepPoint>& points, const std::vector<RunResult>& results) {
+  std::vector<config::FigureSpec> figures;  // the sweep's own: each point drew its per-run ones
+  for (const config::FigureSpec& f : s.experiment.figures)
+    if (!f.per_run()) figures.push_back(f);
+  if (figures.empty()) return;
+  std::vector<StudyRun> runs;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SweepPoint& p = points[i];
+    StudyRun run;
+    run.folder = results[i].folder.empty() ? s.folder.file(p.name) : results[i].folder;
+    run.cell = p.cell;
+    run.completed = results[i].status == RunStatus::Completed;
+    run.finals = results[i].final_metrics;
+    for (std::size_t k = 0; k < p.values.size(); ++k) {
+      const config::Node& value = p.values[k].second;
+      const std::string written = value.is_scalar() ? value.scalar : config::flow_text(value);
+      AxisValue axis{written, {written}};
+      const std::string label = k < p.value_index.size() ? axis_label(s.experiment.sweep, k, p.value_index[k]) : "";
+      if (!label.empty()) {
+        axis.shown = label;
+        axis.names.push_back(label);
+      } else if (!value.is_scalar()) {
+        axis.shown = value_text(value);
+      }
+      run.values.emplace_back(p.values[k].first, std::move(axis));
+    }
+    runs.push_back(std::move(run));
+  }
+  for (const std::string& problem : draw_study_figures(figures, runs, s.folder.path()))
+    s.log.warn("{}", problem);
+}
+
+/// sweep.csv and sweep.md over every point, its figures, the outcome on the console and in
+/// sweep.log; returns the exit code.
 int finish_sweep(const SweepRun& s, const std::vector<SweepPoint>& points, const std::vector<RunResult>& results,
                  const RunOptions& options) {
   std::vector<CellStats> cells;
@@ -418,6 +467,7 @@ int finish_sweep(const SweepRun& s, const std::vector<SweepPoint>& points, const
     for (const std::string& h : r.headline)
       if (std::find(headline.begin(), headline.end(), h) == headline.end()) headline.push_back(h);
   write_tables(s.folder, s.experiment, cells, headline);
+  draw_sweep_figures(s, points, results);
   write_sweep_page(s);
 
   const SweepOutcome outcome = sweep_outcome(points, results);
@@ -465,7 +515,7 @@ config::Experiment recomposed(const SweepManifest& manifest, PluginRegistry& reg
   config::Experiment experiment = tasks::parse_experiment(root, manifest.origin.file);
   scan_plugins(experiment, registry);
   validate_experiment(experiment, registry);
-  const std::string now = text_hash(manifest_config_text(experiment, registry));
+  const std::string now = sweep_config_hash(experiment, registry);
   if (now != manifest.config_hash)
     throw Error(fmt::format("{}: the experiment changed since this sweep started: {} with its overrides now "
                             "composes to another configuration (config hash {} at the start, {} now); a resumed "

@@ -38,6 +38,14 @@ std::string manifest_config_text(const config::Experiment& experiment, const Plu
   return config::to_yaml(run_config(experiment, registry));
 }
 
+std::string sweep_config_hash(const config::Experiment& experiment, const PluginRegistry& registry) {
+  // Figures are drawn from the points' results and never change them: a sweep whose
+  // figures were edited resumes.
+  config::Node config = run_config(experiment, registry);
+  config.erase("figures");
+  return text_hash(config::to_yaml(config));
+}
+
 SweepManifest make_manifest(const config::Experiment& experiment, const PluginRegistry& registry,
                             const std::vector<SweepPoint>& points, const std::string& folder,
                             const SweepOrigin& origin) {
@@ -45,7 +53,7 @@ SweepManifest make_manifest(const config::Experiment& experiment, const PluginRe
   m.folder = folder;
   m.name = experiment.name;
   m.origin = origin;
-  m.config_hash = text_hash(manifest_config_text(experiment, registry));
+  m.config_hash = sweep_config_hash(experiment, registry);
   m.created = timestamp_iso8601();
   for (const auto& axis : experiment.sweep.grid) m.grid_keys.push_back(axis.first);
   for (std::size_t i = 0; i < points.size(); ++i) {

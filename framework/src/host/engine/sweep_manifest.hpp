@@ -53,6 +53,10 @@ std::string text_hash(const std::string& text);
 /// every default written and every path absolute (run_config()).
 std::string manifest_config_text(const config::Experiment& experiment, const PluginRegistry& registry);
 
+/// The hash a sweep's manifest keeps of its experiment (a resume refuses another): its
+/// manifest_config_text without `figures:`, which draw the results but never change them.
+std::string sweep_config_hash(const config::Experiment& experiment, const PluginRegistry& registry);
+
 /// The manifest of `experiment`'s sweep into `folder` (points from sweep_points()).
 SweepManifest make_manifest(const config::Experiment& experiment, const PluginRegistry& registry,
                             const std::vector<SweepPoint>& points, const std::string& folder,

@@ -9,6 +9,8 @@
 namespace colearn::host::report {
 
 std::string make_report(const ReportOptions& options) {
+  if (options.reference.empty() && !options.figures_folder.empty())
+    throw Error("report: --figures draws a reference file's figures; it goes with --reference");
   if (options.reference.empty()) {
     const Report report = build_report(options);
     if (options.format == "csv") return render_csv(report);
@@ -21,7 +23,7 @@ std::string make_report(const ReportOptions& options) {
     throw Error(fmt::format("report: --format: expected md, csv or json, got '{}'", options.format));
   if (options.paths.empty()) throw Error("report: expected at least one run or sweep folder");
   const Report runs = detail::collect_runs(options, {});
-  return detail::reference_report(runs.runs, options.reference, options.format);
+  return detail::reference_report(runs.runs, options.reference, options.format, options.figures_folder);
 }
 
 }  // namespace colearn::host::report

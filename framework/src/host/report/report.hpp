@@ -22,6 +22,9 @@ namespace colearn::host::report {
 struct ReportOptions {
   std::vector<std::string> paths;  // run folders, sweep folders, folders holding them
   std::string reference;           // YAML of reference numbers ("" = none), see docs/experiments.md
+  /// With --reference: the folder its figures (the reference file's `figures:`) are drawn
+  /// into, as figures/NAME.png, .svg and .csv; "" = none drawn.
+  std::string figures_folder;
   std::string format = "md";       // md | csv | json | html (links relative to the working directory)
   /// Metric columns: empty = the runs' headline metrics (summary.json "headline"); "all" =
   /// every metric; otherwise names, where '*' matches any text ("test_acc_*").

@@ -70,7 +70,8 @@ std::string header_cells(const std::vector<std::pair<std::string, bool>>& column
   return out + "</tr></thead>";
 }
 
-/// The PNG and SVG files of a run (or of a sweep): its folder's and its plots/'s, by name. A figure drawn in
+/// The PNG and SVG files of a run (or of a sweep): its folder's, its plots/'s and its
+/// figures/'s (the study's, figures:), by name. A figure drawn in
 /// both is shown once (the PNG; the SVG linked).
 struct Figure {
   std::string image, vector;  // paths; vector "" when there is no SVG beside the image
@@ -78,7 +79,7 @@ struct Figure {
 
 std::vector<Figure> folder_figures(const fs::path& where) {
   std::vector<fs::path> files;
-  for (const fs::path& folder : {where, where / "plots"}) {
+  for (const fs::path& folder : {where, where / "plots", where / "figures"}) {
     std::error_code ec;
     if (!fs::is_directory(folder, ec)) continue;
     for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
@@ -171,16 +172,22 @@ std::string figure_list(const std::vector<Figure>& figures, const fs::path& base
   return out;
 }
 
-/// A sweep folder's own figures (a study's chart drawn into it, experiments/robot/
-/// chatter_chart.sh), then each run's, folded (a sweep of 240 runs is a long page) and
-/// loaded when unfolded.
+/// The folder's own figures when it is not a run itself (a sweep's `figures:`, a reference
+/// table's from report --figures), then each run's, folded (a sweep of 240 runs is a long
+/// page) and loaded when unfolded.
 std::string figures_section(const Report& report, const fs::path& base) {
   std::string out;
   std::error_code ec;
-  if (fs::exists(base / "manifest.json", ec))
+  const auto normal = [](const fs::path& p) {
+    fs::path n = fs::absolute(p).lexically_normal();
+    return n.filename().empty() ? n.parent_path() : n;  // "DIR/" is DIR
+  };
+  const bool base_is_run = std::any_of(report.runs.begin(), report.runs.end(),
+                                       [&](const ReportRun& run) { return normal(run.path) == normal(base); });
+  if (!base_is_run)
     if (const std::vector<Figure> own = folder_figures(base); !own.empty())
-      out += fmt::format("<details class=figures open><summary>this sweep ({} figure(s))</summary>\n{}</details>\n",
-                         own.size(), figure_list(own, base));
+      out += fmt::format("<details class=figures open><summary>this {} ({} figure(s))</summary>\n{}</details>\n",
+                         fs::exists(base / "manifest.json", ec) ? "sweep" : "folder", own.size(), figure_list(own, base));
   std::size_t runs_with_figures = 0;
   const bool one_run = report.rows.size() == 1;
   for (const ReportRow& row : report.rows) {

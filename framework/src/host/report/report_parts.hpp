@@ -96,9 +96,11 @@ class ConfigColumns {
 /// --group-by keys filled in ReportRun::config) and discovery's notes.
 Report collect_runs(const ReportOptions& options, const LogRequest& log);
 
-/// The --reference table of `runs` in `format`. Throws config::LocatedError at FILE:LINE:COL
-/// for a bad reference file.
-std::string reference_report(const std::vector<ReportRun>& runs, const std::string& file, const std::string& format);
+/// The --reference table of `runs` in `format`; with `figures_folder`, the reference file's
+/// figures drawn into its figures/ too. Throws config::LocatedError at FILE:LINE:COL for a
+/// bad reference file, colearn::Error for a figure that could not be drawn.
+std::string reference_report(const std::vector<ReportRun>& runs, const std::string& file, const std::string& format,
+                             const std::string& figures_folder = "");
 
 /// The Markdown table's words for a row's --at, a run's certificates, a group's statuses and
 /// certificates, and what is said under the table: the HTML page says the same.

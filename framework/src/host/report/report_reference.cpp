@@ -2,6 +2,7 @@
 // paper's Table I), one row per reference row.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 
 #include <fmt/format.h>
@@ -14,6 +15,7 @@
 #include "host/config/suggest.hpp"
 #include "host/config/yaml_text.hpp"
 #include "host/report/report_parts.hpp"
+#include "host/run/plots/chart_plots.hpp"
 
 namespace colearn::host::report::detail {
 
@@ -30,6 +32,12 @@ struct Reference {
   /// table take its columns from different runs (Table I: SGD, sub-system, collaborative).
   std::map<std::string, std::map<std::string, std::pair<std::string, std::string>>> sources;
   double scale = 1.0;  // ours are multiplied by this
+  /// `figures:` each a bar chart over the rows: ours (mean, std) beside the reference, per column.
+  struct Figure {
+    std::string name, title, y_label;
+    std::vector<std::string> columns;
+  };
+  std::vector<Figure> figures;
   bool has_column(const std::string& c) const { return std::find(columns.begin(), columns.end(), c) != columns.end(); }
   bool has_row(const std::string& r) const {
     return std::any_of(rows.begin(), rows.end(), [&](const auto& x) { return x.first == r; });
@@ -86,10 +94,44 @@ void read_sources(const config::Node& sources, Reference& ref) {
   }
 }
 
+void read_figures(const config::Node& figures, Reference& ref) {
+  if (!figures.is_sequence())
+    throw config::LocatedError(figures.where, "reference: figures: expected a list of {name, columns, title, y_label}");
+  const std::vector<std::string> known{"name", "title", "y_label", "columns"};
+  for (std::size_t i = 0; i < figures.items.size(); ++i) {
+    const config::Node& item = figures.items[i];
+    const std::string path = fmt::format("reference: figures[{}]", i);
+    require_map(item, fmt::format("figures[{}]", i));
+    for (std::size_t k = 0; k < item.entries.size(); ++k)
+      if (std::find(known.begin(), known.end(), item.entries[k].first) == known.end())
+        throw config::LocatedError(key_at(item, k), fmt::format("{}: unknown key '{}'{}; known: {}", path,
+                                                                item.entries[k].first,
+                                                                config::did_you_mean(item.entries[k].first, known),
+                                                                fmt::join(known, ", ")));
+    Reference::Figure figure;
+    figure.name = require(item, "name").as_string();
+    if (figure.name.empty() || figure.name.find_first_of("/\\") != std::string::npos || figure.name.front() == '.')
+      throw config::LocatedError(item.find("name")->where, fmt::format("{}.name: expected a file name, got '{}'", path,
+                                                                       figure.name));
+    figure.title = item.find("title") ? item.find("title")->as_string() : ref.title;
+    if (const config::Node* y = item.find("y_label")) figure.y_label = y->as_string();
+    const config::Node& columns = require(item, "columns");
+    if (!columns.is_sequence() || columns.items.empty())
+      throw config::LocatedError(columns.where, path + ".columns: expected a non-empty list of the reference's columns");
+    for (const config::Node& c : columns.items) {
+      if (!ref.has_column(c.as_string()))
+        throw config::LocatedError(c.where, fmt::format("{}.columns: '{}' is not one of the columns: {}", path,
+                                                        c.as_string(), fmt::join(ref.columns, ", ")));
+      figure.columns.push_back(c.as_string());
+    }
+    ref.figures.push_back(std::move(figure));
+  }
+}
+
 Reference read_reference(const std::string& file) {
   const config::Node root = config::load_yaml_file(file);
   require_map(root, "the file");
-  const std::set<std::string> known{"title", "columns", "rows", "metrics", "experiments", "sources", "scale"};
+  const std::set<std::string> known{"title", "columns", "rows", "metrics", "experiments", "sources", "scale", "figures"};
   for (std::size_t i = 0; i < root.entries.size(); ++i)
     if (!known.count(root.entries[i].first))
       throw config::LocatedError(key_at(root, i),
@@ -113,6 +155,7 @@ Reference read_reference(const std::string& file) {
     for (const auto& [experiment, row] : e->entries) ref.experiments[experiment] = row.as_string();
   }
   if (const config::Node* src = root.find("sources")) read_sources(*src, ref);
+  if (const config::Node* figures = root.find("figures")) read_figures(*figures, ref);
   return ref;
 }
 
@@ -244,11 +287,42 @@ std::string reference_json(const Reference& ref, const ReferenceTable& table) {
   return out.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
+/// Each figure of the reference file: per row, ours (mean, sample std) and the reference's
+/// value of each of its columns, side by side.
+void draw_reference_figures(const Reference& ref, const ReferenceTable& table, const std::string& folder) {
+  for (const Reference::Figure& figure : ref.figures) {
+    run::BarChart chart;
+    chart.title = figure.title;
+    chart.y_label = figure.y_label;
+    chart.categories = table.row_names;
+    for (const std::string& column : figure.columns) {
+      const std::size_t c = static_cast<std::size_t>(std::find(ref.columns.begin(), ref.columns.end(), column) - ref.columns.begin());
+      run::BarSeries ours{column + " colearn", {}, {}}, reference{column + " reference", {}, {}};
+      for (const std::vector<OurCell>& row : table.cells) {
+        ours.values.push_back(row[c].stat.mean);
+        ours.errors.push_back(row[c].stat.std);
+        reference.values.push_back(row[c].reference);
+      }
+      chart.series.push_back(std::move(ours));
+      chart.series.push_back(std::move(reference));
+    }
+    const std::string png = (std::filesystem::path(folder) / "figures" / (figure.name + ".png")).string();
+    if (const std::string problem = run::plot_bars(chart, png); !problem.empty())
+      throw Error(fmt::format("report --figures: figure '{}': {}", figure.name, problem));
+  }
+}
+
 }  // namespace
 
-std::string reference_report(const std::vector<ReportRun>& runs, const std::string& file, const std::string& format) {
+std::string reference_report(const std::vector<ReportRun>& runs, const std::string& file, const std::string& format,
+                             const std::string& figures_folder) {
   const Reference ref = read_reference(file);
   const ReferenceTable table = reference_table(runs, ref);
+  if (!figures_folder.empty()) {
+    if (ref.figures.empty())
+      throw Error(fmt::format("report --figures: {} declares no figures (a `figures:` list of {{name, columns}})", file));
+    draw_reference_figures(ref, table, figures_folder);
+  }
   if (format == "csv") return reference_csv(ref, table);
   if (format == "json") return reference_json(ref, table);
   return reference_markdown(ref, table);

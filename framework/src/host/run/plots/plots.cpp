@@ -31,23 +31,6 @@ int run_gnuplot(const std::string& script, std::string& output) {
   return r.started ? r.exit_code : -1;
 }
 
-std::vector<std::string> csv_header(const std::string& path) {
-  // A tracking table can be large; only its first row is read.
-  base::CsvReader reader(path, {std::uint64_t{1} << 40, std::size_t{1} << 20}, "table to plot");
-  std::vector<std::string> header;
-  if (!reader.next(header)) header.clear();
-  return header;
-}
-
-std::string quoted(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 }  // namespace
 
 bool gnuplot_available() {
@@ -58,6 +41,58 @@ bool gnuplot_available() {
     available = run_gnuplot("set terminal pngcairo\n", output) == 0;
   });
   return available;
+}
+
+std::vector<std::string> csv_header(const std::string& path) {
+  // A tracking table can be large; only its first row is read.
+  base::CsvReader reader(path, {std::uint64_t{1} << 40, std::size_t{1} << 20}, "table to plot");
+  std::vector<std::string> header;
+  if (!reader.next(header)) header.clear();
+  return header;
+}
+
+std::string gnuplot_quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') out += "\\n";
+    else out += c;
+  }
+  return out + "\"";
+}
+
+std::string gnuplot_output(const std::string& terminal, int width, int height, const std::string& file) {
+  return fmt::format("set terminal {} size {},{} noenhanced\nset output {}\n", terminal, width, height, gnuplot_quoted(file));
+}
+
+std::string render_gnuplot(const std::string& png,
+                           const std::function<std::string(const std::string&, const std::string&)>& make_script) {
+  if (!gnuplot_available()) return "gnuplot (with the pngcairo terminal) was not found on PATH";
+  fs::path svg_path(png);
+  svg_path.replace_extension(".svg");
+  const std::string svg = svg_path.string();
+  const std::string temp_png = fmt::format("{}.tmp-{}.png", png, ::getpid());
+  const std::string temp_svg = fmt::format("{}.tmp-{}.svg", svg, ::getpid());
+  std::string script;
+  try {
+    script = make_script(temp_png, temp_svg);
+  } catch (const Error& error) {
+    return error.what();
+  }
+  std::error_code ec;
+  fs::create_directories(fs::path(png).parent_path(), ec);
+  std::string output;
+  const int status = run_gnuplot(script, output);
+  if (status != 0 || !fs::exists(temp_png) || !fs::exists(temp_svg)) {
+    fs::remove(temp_png, ec);
+    fs::remove(temp_svg, ec);
+    return fmt::format("gnuplot failed on {} (exit {}): {}", fs::path(png).filename().string(), status, output);
+  }
+  for (const auto& [from, to] : {std::pair{temp_png, png}, std::pair{temp_svg, svg}}) {
+    fs::rename(from, to, ec);
+    if (ec) return fmt::format("cannot rename {} to {}: {}", from, to, ec.message());
+  }
+  return "";
 }
 
 std::string plot_script(const RunFolder& folder, const PlotRequest& request,
@@ -73,15 +108,15 @@ std::string plot_script(const RunFolder& folder, const PlotRequest& request,
     throw Error(fmt::format("{} has no column '{}'", csv, name));
   };
   std::string script = "set terminal pngcairo size 960,600 noenhanced\n";
-  script += fmt::format("set output {}\nset datafile separator ','\nset datafile missing 'nan'\n", quoted(png_file));
+  script += fmt::format("set output {}\nset datafile separator ','\nset datafile missing 'nan'\n", gnuplot_quoted(png_file));
   script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key outside right\n",
-                        quoted(request.title), quoted(request.x_label), quoted(request.y_label));
+                        gnuplot_quoted(request.title), gnuplot_quoted(request.x_label), gnuplot_quoted(request.y_label));
   if (request.log_y) script += "set logscale y\n";
   for (double y : request.y_lines)
     script += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dashtype 4 linecolor rgb 'black'\n", y);
   for (const auto& [x, label] : request.x_marks) {
     script += fmt::format("set arrow from first {0}, graph 0 to first {0}, graph 1 nohead dashtype 3 linecolor rgb 'gray40'\n", x);
-    script += fmt::format("set label {} at first {}, graph 0.97 offset 0.5,0 textcolor rgb 'gray40'\n", quoted(label), x);
+    script += fmt::format("set label {} at first {}, graph 0.97 offset 0.5,0 textcolor rgb 'gray40'\n", gnuplot_quoted(label), x);
   }
   std::vector<std::string> curves;
   int color = 0;
@@ -90,52 +125,28 @@ std::string plot_script(const RunFolder& folder, const PlotRequest& request,
     const std::string x = request.x_column.empty() ? "0" : index_of(csv, request.x_column);  // 0: the row number
     const std::string y = s.scale == 1.0 ? index_of(csv, s.column) : fmt::format("(${}*{})", index_of(csv, s.column), s.scale);
     if (!s.dashed || curves.empty()) ++color;
-    curves.push_back(fmt::format("{} skip 1 using {}:{} with {} linecolor {} dashtype {} title {}", quoted(folder.file(csv)), x,
+    curves.push_back(fmt::format("{} skip 1 using {}:{} with {} linecolor {} dashtype {} title {}", gnuplot_quoted(folder.file(csv)), x,
                                  y, request.markers ? "linespoints" : "lines", color, s.dashed ? 2 : 1,
-                                 quoted(s.title.empty() ? s.column : s.title)));
+                                 gnuplot_quoted(s.title.empty() ? s.column : s.title)));
   }
   if (curves.empty()) throw Error("nothing to plot");
   script += "plot ";
   for (std::size_t i = 0; i < curves.size(); ++i) script += (i ? ", \\\n     " : "") + curves[i];
   // The same figure as SVG: vector, for a paper.
-  script += fmt::format("\nset terminal svg size 960,600 noenhanced\nset output {}\nreplot\nunset output\n", quoted(svg_file));
+  script += fmt::format("\nset terminal svg size 960,600 noenhanced\nset output {}\nreplot\nunset output\n", gnuplot_quoted(svg_file));
   return script;
 }
 
 std::string plot_csv_columns(const RunFolder& folder, const PlotRequest& request) {
-  if (!gnuplot_available()) return "gnuplot (with the pngcairo terminal) was not found on PATH";
-  std::vector<std::pair<std::string, std::vector<std::string>>> headers;
-  const std::string png = folder.file(request.png);
-  fs::path svg_path(png);
-  svg_path.replace_extension(".svg");
-  const std::string svg = svg_path.string();
-  const std::string temp_png = fmt::format("{}.tmp-{}.png", png, ::getpid());
-  const std::string temp_svg = fmt::format("{}.tmp-{}.svg", svg, ::getpid());
-  std::string script;
-  try {
+  return render_gnuplot(folder.file(request.png), [&](const std::string& png, const std::string& svg) {
+    std::vector<std::pair<std::string, std::vector<std::string>>> headers;
     for (const PlotSeries& s : request.series) {
       const std::string& csv = s.csv.empty() ? request.csv : s.csv;
       if (std::none_of(headers.begin(), headers.end(), [&](const auto& h) { return h.first == csv; }))
         headers.emplace_back(csv, csv_header(folder.file(csv)));
     }
-    script = plot_script(folder, request, headers, temp_png, temp_svg);
-  } catch (const Error& error) {
-    return error.what();
-  }
-  std::error_code ec;
-  fs::create_directories(fs::path(png).parent_path(), ec);
-  std::string output;
-  const int status = run_gnuplot(script, output);
-  if (status != 0 || !fs::exists(temp_png) || !fs::exists(temp_svg)) {
-    fs::remove(temp_png, ec);
-    fs::remove(temp_svg, ec);
-    return fmt::format("gnuplot failed on {} (exit {}): {}", request.png, status, output);
-  }
-  for (const auto& [from, to] : {std::pair{temp_png, png}, std::pair{temp_svg, svg}}) {
-    fs::rename(from, to, ec);
-    if (ec) return fmt::format("cannot rename {} to {}: {}", from, to, ec.message());
-  }
-  return "";
+    return plot_script(folder, request, headers, png, svg);
+  });
 }
 
 }  // namespace colearn::host::run

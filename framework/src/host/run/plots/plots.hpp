@@ -4,6 +4,7 @@
 // false and the caller warns in run.log and summary.json.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 #include <utility>
@@ -48,6 +49,22 @@ bool gnuplot_available();
 std::string plot_script(const RunFolder& folder, const PlotRequest& request,
                         const std::vector<std::pair<std::string, std::vector<std::string>>>& headers,
                         const std::string& png_file, const std::string& svg_file);
+
+/// Runs gnuplot on the script `make_script(png_temp, svg_temp)` returns (it writes both
+/// files), then renames them onto `png_path` and the SVG beside it: a reader never sees
+/// half a figure. Returns "" on success, else the reason (gnuplot missing, a colearn::Error
+/// the script maker threw, gnuplot's error output).
+std::string render_gnuplot(const std::string& png_path,
+                           const std::function<std::string(const std::string&, const std::string&)>& make_script);
+
+/// The gnuplot lines that make the terminal `terminal` ("pngcairo", "svg") write `file`.
+std::string gnuplot_output(const std::string& terminal, int width, int height, const std::string& file);
+
+/// `text` as a gnuplot string literal.
+std::string gnuplot_quoted(const std::string& text);
+
+/// The header row of a CSV table (only its first row is read); empty if it has none.
+std::vector<std::string> csv_header(const std::string& path);
 
 /// Draws `request` with gnuplot into the run folder, PNG and SVG (each written atomically).
 /// Returns "" on success, else the reason (gnuplot missing, a column absent, gnuplot's
