@@ -562,6 +562,39 @@ sources:
   const Result bad_src = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad_source});
   CHECK(bad_src.exit_code == 2);
   CHECK_THAT(bad_src.err, Catch::Contains("bad_source.yaml:5:") && Catch::Contains("expected EXPERIMENT:METRIC"));
+
+  // --figures: the reference's figures, ours (mean, std over the two seeds) beside its value,
+  // drawn from the table's own numbers (figures/NAME.csv).
+  const std::string drawn = p.tmp.write("drawn.yaml", R"Y(columns: [acc]
+scale: 100
+rows:
+  "two-layer net": {acc: 98.2}
+metrics: {acc: test_acc_output}
+experiments: {tiny: "two-layer net"}
+figures:
+  - {name: accuracy, title: "ours beside the paper", y_label: "test accuracy (%)", columns: [acc]}
+)Y");
+  const std::string out = p.tmp.file("table");
+  const Result fig = colearn_cli(p.tmp, {"report", r1.last_line(), r2.last_line(), "--reference", drawn, "--figures", out});
+  INFO(fig.err);
+  REQUIRE(fig.exit_code == (std::system("command -v gnuplot > /dev/null 2>&1") == 0 ? 0 : 2));
+  const double a1 = summary_of(r1.last_line())["final"]["test_acc_output"];
+  const double a2 = summary_of(r2.last_line())["final"]["test_acc_output"];
+  const std::string numbers = colearn::test::slurp(fs::path(out) / "figures" / "accuracy.csv");
+  CHECK_THAT(numbers, Catch::StartsWith("category,acc colearn,acc colearn error,acc reference,acc reference error\n"));
+  CHECK_THAT(numbers, Catch::Contains(fmt::format("two-layer net,{},", 100 * (a1 + a2) / 2)) &&
+                          Catch::EndsWith(",98.2,0\n"));
+  const Result no_reference = colearn_cli(p.tmp, {"report", r1.last_line(), "--figures", out});
+  CHECK(no_reference.exit_code != 0);
+  CHECK_THAT(no_reference.err, Catch::Contains("--figures draws a reference file's figures; it goes with --reference"));
+  const Result undeclared = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", reference, "--figures", out});
+  CHECK(undeclared.exit_code != 0);
+  CHECK_THAT(undeclared.err, Catch::Contains("paper.yaml declares no figures"));
+  const std::string bad_figure = p.tmp.write("bad_figure.yaml", "columns: [acc]\nrows:\n  x: {acc: 1}\n"
+                                                                 "figures: [{name: f, columns: [accuracy]}]\n");
+  const Result bad_fig = colearn_cli(p.tmp, {"report", r1.last_line(), "--reference", bad_figure});
+  CHECK(bad_fig.exit_code == 2);
+  CHECK_THAT(bad_fig.err, Catch::Contains("bad_figure.yaml:4:") && Catch::Contains("'accuracy' is not one of the columns: acc"));
 }
 
 TEST_CASE("run --cfg prints the resolved config, every plugin default included, and runs nothing", "[cli][cfg]") {
@@ -918,4 +951,41 @@ TEST_CASE("colearn keys lists every section, control's included, each structured
     }
   }
   CHECK(control_track);
+}
+
+TEST_CASE("a sweep draws its declared figures from its points, and still resumes when they change", "[cli][figures]") {
+  const std::string sweep_text = "sweep:\n  grid: {learner.params.learning_rate: [0.1, 0.5]}\n  seeds: [1, 2]\n";
+  Project p(sweep_text + "figures:\n  - {name: accuracy, measures: [test_acc_output]}\n");
+  const Result run = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--quiet"});
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const fs::path sweep = run.last_line();
+  // The bars are sweep.csv's means and stds, one category per learning rate.
+  const std::string numbers = colearn::test::slurp(sweep / "figures" / "accuracy.csv");
+  const std::string table = colearn::test::slurp(sweep / "sweep.csv");
+  CHECK_THAT(numbers, Catch::StartsWith("category,test_acc_output,test_acc_output error\n0.1,"));
+  CHECK_THAT(numbers, Catch::Contains("\n0.5,"));
+  std::istringstream rows(numbers);
+  std::string header, first;
+  std::getline(rows, header);
+  std::getline(rows, first);
+  const std::string mean = first.substr(4, first.find(',', 4) - 4);
+  CHECK_THAT(table, Catch::Contains("," + mean + ","));  // test_acc_output_mean of cell 1
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    CHECK(fs::file_size(sweep / "figures" / "accuracy.png") > 1000);
+    CHECK_THAT(colearn::test::slurp(sweep / "report.html"), Catch::Contains("figures/accuracy.png"));
+  }
+  // Figures never change the numbers: the sweep's config hash leaves them out, so a study
+  // whose figures were edited resumes, and draws them as they are now.
+  p.write("exp.yaml", sweep_text + "figures:\n  - {name: accuracy_again, measures: [test_acc_output], log_y: true}\n");
+  const Result resumed = colearn_cli(p.tmp, {"sweep", "resume", sweep.string(), "--quiet"});
+  INFO(resumed.err);
+  CHECK(resumed.exit_code == 0);
+  CHECK(fs::exists(sweep / "figures" / "accuracy_again.csv"));
+  // A figure no point can draw is said in sweep.log, and the sweep is not failed by it.
+  p.write("exp.yaml", sweep_text + "figures:\n  - {name: typo, measures: [test_acc_outptu]}\n");
+  const Result typo = colearn_cli(p.tmp, {"sweep", "resume", sweep.string(), "--quiet"});
+  CHECK(typo.exit_code == 0);
+  CHECK_THAT(colearn::test::slurp(sweep / "sweep.log"),
+             Catch::Contains("figure 'typo': no run of it has the measure 'test_acc_outptu'; did you mean 'test_acc_output'?"));
 }
