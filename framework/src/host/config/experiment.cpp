@@ -261,6 +261,35 @@ const Node& Experiment::settings(const std::string& section) const {
   return it->second;
 }
 
+namespace {
+
+/// The host's path keys (data_dir, plugin_path, init_from), which arrive absolute (declared
+/// as paths: the binder applies the path rule); a folder the user names must exist.
+void read_host_paths(const BoundSection& top, Experiment& exp) {
+  const Params& keys = top.params();
+  if (top.given("data_dir")) {
+    exp.data_dir = keys.get_string("data_dir");
+    // The default folder need not exist yet (scripts/fetch-data.sh makes it, and a dataset
+    // that needs it says so); config.yaml and a sweep's manifest write it out as given.
+    if (fs::path(exp.data_dir).lexically_normal() != fs::path(default_data_dir()).lexically_normal())
+      require_folder(exp.data_dir, *top.get("data_dir"), "data_dir", "the folder datasets read their files from");
+  } else {
+    exp.data_dir = default_data_dir();
+  }
+  if (top.given("plugin_path")) {
+    const Node& list = *top.get("plugin_path");
+    exp.plugin_path = keys.get_string_list("plugin_path");
+    for (std::size_t i = 0; i < exp.plugin_path.size(); ++i)
+      require_folder(exp.plugin_path[i], list.items[i], fmt::format("plugin_path[{}]", i), "a folder of plugin libraries");
+  }
+  if (top.given("init_from") && !keys.get_string("init_from").empty()) {
+    exp.init_from_where = top.get("init_from")->where;
+    exp.init_from = keys.get_string("init_from");
+  }
+}
+
+}  // namespace
+
 Experiment parse_experiment(const Node& root, const std::string& file, const std::vector<TaskSchema>& tasks) {
   if (!root.is_map())
     throw LocatedError(root.where, "expected a map of experiment keys at the top, got " + root.describe());
@@ -285,26 +314,7 @@ Experiment parse_experiment(const Node& root, const std::string& file, const std
   exp.task = keys.get_string("task");
   const TaskSchema& task = find_schema(tasks, exp.task, top.given("task") ? *top.get("task") : root);
 
-  // Path keys arrive absolute (declared as paths: the binder applies the path rule).
-  if (top.given("data_dir")) {
-    exp.data_dir = keys.get_string("data_dir");
-    // The default folder need not exist yet (scripts/fetch-data.sh makes it, and a dataset
-    // that needs it says so); config.yaml and a sweep's manifest write it out as given.
-    if (fs::path(exp.data_dir).lexically_normal() != fs::path(default_data_dir()).lexically_normal())
-      require_folder(exp.data_dir, *top.get("data_dir"), "data_dir", "the folder datasets read their files from");
-  } else {
-    exp.data_dir = default_data_dir();
-  }
-  if (top.given("plugin_path")) {
-    const Node& list = *top.get("plugin_path");
-    exp.plugin_path = keys.get_string_list("plugin_path");
-    for (std::size_t i = 0; i < exp.plugin_path.size(); ++i)
-      require_folder(exp.plugin_path[i], list.items[i], fmt::format("plugin_path[{}]", i), "a folder of plugin libraries");
-  }
-  if (top.given("init_from") && !keys.get_string("init_from").empty()) {
-    exp.init_from_where = top.get("init_from")->where;
-    exp.init_from = keys.get_string("init_from");
-  }
+  read_host_paths(top, exp);
 
   if (const Node* v = top.get("dataset")) exp.dataset = read_plugin_choice(*v, "dataset", PluginKind::Dataset);
   else if (task.needs_dataset) top.missing("dataset", "the dataset plugin, needed for task: " + task.name, file_start);

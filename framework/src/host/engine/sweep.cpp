@@ -20,6 +20,7 @@
 #include "colearn/error.hpp"
 #include "host/report/report.hpp"
 #include "host/base/folder_names.hpp"
+#include "host/base/statistics.hpp"
 #include "host/config/limits.hpp"
 #include "host/config/compose.hpp"
 #include "host/config/node.hpp"
@@ -248,25 +249,8 @@ struct CellStats {
   std::map<std::string, std::vector<double>> finals;  // completed runs only, in seed order
 };
 
-struct MeanStd {
-  double mean = NAN, std = NAN;
-  std::size_t n = 0;
-};
-
-MeanStd mean_std(const std::vector<double>& xs) {
-  MeanStd m;
-  m.n = xs.size();
-  if (xs.empty()) return m;
-  double sum = 0;
-  for (double x : xs) sum += x;
-  m.mean = sum / static_cast<double>(xs.size());
-  if (xs.size() > 1) {
-    double sq = 0;
-    for (double x : xs) sq += (x - m.mean) * (x - m.mean);
-    m.std = std::sqrt(sq / static_cast<double>(xs.size() - 1));  // sample standard deviation
-  }
-  return m;
-}
+using base::MeanStd;
+using base::mean_std;
 
 const RunStatus kStatuses[] = {RunStatus::Completed, RunStatus::Diverged, RunStatus::Failed, RunStatus::Interrupted,
                                RunStatus::Preempted};

@@ -11,6 +11,7 @@
 #include "host/base/csv_table.hpp"
 #include "host/base/text.hpp"
 #include "host/config/limits.hpp"
+#include "host/base/statistics.hpp"
 #include "host/report/report_parts.hpp"
 
 namespace colearn::host::report {
@@ -228,17 +229,11 @@ void check_logged(const std::vector<ReportRun>& runs, const std::vector<RunValue
 }
 
 GroupStat group_stat(const std::vector<double>& xs) {
+  const base::MeanStd m = base::mean_std(xs);  // as sweep.md
   GroupStat s;
-  s.n = xs.size();
-  if (xs.empty()) return s;
-  double sum = 0;
-  for (double x : xs) sum += x;
-  s.mean = sum / static_cast<double>(xs.size());
-  if (xs.size() > 1) {
-    double squares = 0;
-    for (double x : xs) squares += (x - s.mean) * (x - s.mean);
-    s.std = std::sqrt(squares / static_cast<double>(xs.size() - 1));  // sample standard deviation, as sweep.md
-  }
+  s.mean = m.mean;
+  s.std = m.std;
+  s.n = m.n;
   return s;
 }
 

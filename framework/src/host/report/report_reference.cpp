@@ -11,6 +11,7 @@
 
 #include "colearn/error.hpp"
 #include "host/base/csv_table.hpp"
+#include "host/base/statistics.hpp"
 #include "host/config/node.hpp"
 #include "host/config/suggest.hpp"
 #include "host/config/yaml_text.hpp"
@@ -206,14 +207,10 @@ ReferenceTable reference_table(const std::vector<ReportRun>& runs, const Referen
       for (const ReportRun* r : ours)
         if (const auto it = r->finals.find(metric); it != r->finals.end()) xs.push_back(it->second * ref.scale);
       OurCell cell;
-      cell.stat.n = xs.size();
-      if (!xs.empty()) {
-        double sum = 0, squares = 0;
-        for (double x : xs) sum += x;
-        cell.stat.mean = sum / static_cast<double>(xs.size());
-        for (double x : xs) squares += (x - cell.stat.mean) * (x - cell.stat.mean);
-        if (xs.size() > 1) cell.stat.std = std::sqrt(squares / static_cast<double>(xs.size() - 1));
-      }
+      const base::MeanStd stat = base::mean_std(xs);
+      cell.stat.mean = stat.mean;
+      cell.stat.std = stat.std;
+      cell.stat.n = stat.n;
       if (const auto r = numbers.find(c); r != numbers.end()) cell.reference = r->second;
       cells.push_back(cell);
     }

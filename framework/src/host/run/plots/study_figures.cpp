@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "host/base/statistics.hpp"
 #include "host/config/suggest.hpp"
 #include "host/run/plots/chart_plots.hpp"
 
@@ -108,19 +109,9 @@ std::string cells_figure(const config::FigureSpec& figure, const std::vector<con
       for (const StudyRun* run : runs)
         if (const auto f = run->finals.find(measure); run->completed && f != run->finals.end() && std::isfinite(f->second))
           xs.push_back(f->second * figure.scale);
-      double mean = NAN, std = NAN;
-      if (!xs.empty()) {
-        double sum = 0;
-        for (double x : xs) sum += x;
-        mean = sum / static_cast<double>(xs.size());
-        if (xs.size() > 1) {
-          double squares = 0;
-          for (double x : xs) squares += (x - mean) * (x - mean);
-          std = std::sqrt(squares / static_cast<double>(xs.size() - 1));  // sample std, as sweep.csv
-        }
-      }
-      series.values.push_back(mean);
-      series.errors.push_back(std);
+      const base::MeanStd m = base::mean_std(xs);  // as sweep.csv
+      series.values.push_back(m.mean);
+      series.errors.push_back(m.std);
     }
     chart.series.push_back(std::move(series));
   }
