@@ -25,6 +25,10 @@ struct SweepPoint {
   std::string cell_label;  // "learner.params.l0=0.01" ("(all)" for a seeds-only sweep)
 };
 
+/// An axis value as tables and folder names show it: a scalar as written, a map or list as
+/// one line of YAML.
+std::string axis_value_text(const config::Node& node);
+
 /// The `sweep.labels` name of value `value` of grid axis `axis`, or "" if it has none.
 std::string axis_label(const config::Sweep& sweep, std::size_t axis, std::size_t value);
 
