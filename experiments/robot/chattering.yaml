@@ -53,7 +53,7 @@ figures:
       - {table: tracking_online.csv, column: q_dot_cmd0, title: "q_dot_cmd, joint 0", y_label: "rad/s"}
       - {table: tracking_online.csv, column: q_dot_cmd1, title: "q_dot_cmd, joint 1", y_label: "rad/s"}
       - {table: tracking_online.csv, column: q_dot_cmd2, title: "q_dot_cmd, joint 2", y_label: "rad/s"}
-      - {table: tracking_online.csv, column: error_norm, title: "tracking error ||x - x_d||", y_label: "mm", scale: 1000}
+      - {table: tracking_online.csv, column: error_norm, title: "tracking error ||x - x_d||", y_label: "mm (log scale)", scale: 1000, log_y: true}
   # Chattering per cell: the share of q_dot_cmd's power above 5 Hz, mean and std over the seeds.
   - name: chatter_share
     kind: cells

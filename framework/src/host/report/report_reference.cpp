@@ -294,7 +294,7 @@ void draw_reference_figures(const Reference& ref, const ReferenceTable& table, c
     chart.categories = table.row_names;
     for (const std::string& column : figure.columns) {
       const std::size_t c = static_cast<std::size_t>(std::find(ref.columns.begin(), ref.columns.end(), column) - ref.columns.begin());
-      run::BarSeries ours{column + " colearn", {}, {}}, reference{column + " reference", {}, {}};
+      run::BarSeries ours{column + " colearn", {}, {}}, reference{column + " reference", {}, {}, true};
       for (const std::vector<OurCell>& row : table.cells) {
         ours.values.push_back(row[c].stat.mean);
         ours.errors.push_back(row[c].stat.std);

@@ -72,13 +72,19 @@ std::string bars_body(const BarChart& chart, const std::string& data_file) {
           "set xtics rotate by -45 nomirror\n";
   // A label turned by 45 degrees reaches down 0.7 of its length, a character being about
   // 0.6 of a line high: 0.45 lines per character.
-  body += fmt::format("set bmargin {}\n", std::min<std::size_t>(60, 3 + longest_category(chart) * 45 / 100));
+  body += fmt::format("set bmargin {}\n", std::min<std::size_t>(60, 3 + longest_category(chart) * 40 / 100));
   body += chart.log_y ? "set logscale y\n" : "unset logscale y\nset yrange [0:*]\n";
   body += reference_lines(chart.y_lines);
   std::vector<std::string> plots;
-  for (std::size_t s = 0; s < chart.series.size(); ++s)
-    plots.push_back(fmt::format("{} skip 1 using {}:{}{} title {}", s == 0 ? gnuplot_quoted(data_file) : "''", 2 * s + 2,
-                                2 * s + 3, s == 0 ? ":xtic(1)" : "", gnuplot_quoted(chart.series[s].title)));
+  int color = 0;
+  for (std::size_t s = 0; s < chart.series.size(); ++s) {
+    const bool hatched = chart.series[s].hatched && s > 0;
+    if (!hatched) ++color;
+    plots.push_back(fmt::format("{} skip 1 using {}:{}{} linecolor {} fillstyle {} title {}",
+                                s == 0 ? gnuplot_quoted(data_file) : "''", 2 * s + 2, 2 * s + 3, s == 0 ? ":xtic(1)" : "",
+                                color, hatched ? "pattern 4 border" : "solid 0.7 border -1",
+                                gnuplot_quoted(chart.series[s].title)));
+  }
   std::string joined;
   for (std::size_t i = 0; i < plots.size(); ++i) joined += (i ? ", \\\n     " : "") + plots[i];
   return body + "plot " + joined + "\nunset output\n";
@@ -111,8 +117,9 @@ std::string traces_body(const TraceFigure& figure) {
       const std::size_t x = column_number(curve.file, figure.x_column);
       const std::size_t y = column_number(curve.file, curve.column);
       const std::string value = curve.scale == 1.0 ? fmt::format("{}", y) : fmt::format("(${}*{})", y, curve.scale);
-      curves.push_back(fmt::format("{} skip 1 using {}:{} with lines linewidth 1.2 linecolor {} title {}",
-                                   gnuplot_quoted(curve.file), x, value, c + 1, gnuplot_quoted(curve.title)));
+      curves.push_back(fmt::format("{} skip 1 using {}:{} with lines linewidth 1.2 linecolor {} {}",
+                                   gnuplot_quoted(curve.file), x, value, c + 1,
+                                   curve.title.empty() ? "notitle" : "title " + gnuplot_quoted(curve.title)));
     }
     std::string joined;
     for (std::size_t i = 0; i < curves.size(); ++i) joined += (i ? ", \\\n     " : "") + curves[i];
@@ -144,7 +151,7 @@ std::string plot_bars(const BarChart& chart, const std::string& png) {
   const std::size_t longest = longest_category(chart);
   const int width = static_cast<int>(std::clamp<std::size_t>(
       200 + chart.categories.size() * (24 + 14 * chart.series.size()), 960, 4800));
-  const int height = static_cast<int>(std::clamp<std::size_t>(480 + longest * 8, 600, 1600));
+  const int height = static_cast<int>(std::clamp<std::size_t>(480 + longest * 6, 600, 1600));
   return render_gnuplot(png, [&](const std::string& png_temp, const std::string& svg_temp) {
     const std::string body = bars_body(chart, data_file);
     return gnuplot_output("pngcairo", width, height, png_temp) + body + gnuplot_output("svg", width, height, svg_temp) + body;

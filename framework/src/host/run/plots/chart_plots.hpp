@@ -13,6 +13,7 @@ struct BarSeries {
   std::string title;
   std::vector<double> values;  // one per category; NaN: no bar
   std::vector<double> errors;  // the error bar's half height (a std); empty or NaN: none
+  bool hatched = false;        // in the colour of the series before it, hatched (a reference beside ours)
 };
 
 /// Bars start at 0 on a linear axis (a bar cut off below a higher start would hide a result).
@@ -28,7 +29,7 @@ struct TraceCurve {
   std::string file;  // a CSV table (absolute path)
   std::string column;
   double scale = 1.0;
-  std::string title;
+  std::string title;  // its legend; "" (one run alone): none
 };
 
 struct TracePanel {

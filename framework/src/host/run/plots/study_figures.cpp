@@ -131,8 +131,9 @@ std::string trace_figure(const config::FigureSpec& figure, const std::vector<con
     for (const StudyRun* run : chosen) {
       std::error_code ec;
       if (!fs::is_regular_file(fs::path(run->folder) / p.table, ec)) continue;  // a run that failed before it
+      // What tells the runs apart; a run alone needs no legend, several alike their folders.
       std::string title = shown_values(*run, keys, true);
-      if (title.empty()) title = fs::path(run->folder).filename().string();
+      if (title.empty() && chosen.size() > 1) title = fs::path(run->folder).filename().string();
       panel.curves.push_back({(fs::path(run->folder) / p.table).string(), p.column, p.scale, title});
     }
     if (panel.curves.empty()) return fmt::format("none of the {} run(s) it selects wrote {}", chosen.size(), p.table);
