@@ -154,6 +154,10 @@ with tempfile.TemporaryDirectory() as tmp:
     write_run(study, "beta", 0.7, violated=True, message=INJECTION, status="failed")  # its message is shown
     write_run(study, "gamma-10", 0.8, figures=True)
     write_run(study, "gamma-9", 0.85)
+    # The folder's own figures (a study's `figures:`, a reference table's --figures) come first.
+    os.makedirs(os.path.join(study, "figures"))
+    with open(os.path.join(study, "figures", "chatter_share.png"), "wb") as f:
+        f.write(png(40, 20))
     page, _ = colearn_html(study)
     text = open(page, encoding="utf-8").read()
     check(INJECTION not in text and "&lt;script&gt;document.title" in text, "a run's message is escaped in the page")
@@ -165,7 +169,11 @@ with tempfile.TemporaryDirectory() as tmp:
     result, parsed, seconds = selftest(page, 4)
     check(parsed.scripts == 1, "one script in the page: the message's <script> is text")
     check(result.get("violated_rows") == 1, "the violated certificate's row is flagged")
-    check(result.get("images") == 4, f"two runs' figures shown, each accuracy.png (its SVG linked) and margin.svg: {result.get('images')}")
+    check(result.get("images") == 5, "the folder's figure and two runs' figures shown, each accuracy.png (its SVG "
+                                      f"linked) and margin.svg: {result.get('images')}")
+    check(text.find('src="figures/chatter_share.png"') != -1
+          and text.find('src="figures/chatter_share.png"') < text.find('src="alpha/plots/accuracy.png"'),
+          "the folder's own figure is shown, before the runs'")
     check(text.count('(<a href="alpha/plots/accuracy.svg">SVG</a>)') == 1, "a PNG's SVG is linked beside it")
     print(f"chromium self-test of 4 runs: {seconds:.1f} s")
 
