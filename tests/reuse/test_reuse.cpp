@@ -104,6 +104,7 @@ TEST_CASE("a finished run keeps model.ckpt and colearn eval gives its final metr
   CHECK(summary["samples"]["train"] == 600);
   require_same_metrics(finals, summary["metrics"], 4);  // train/test accuracy and MSE of output
   CHECK(fs::exists(folder / "metrics.csv"));
+  CHECK(fs::exists(folder / "report.html"));  // an evaluation's folder has its page, as a run's
   CHECK(fs::exists(folder / "config.yaml"));
   CHECK_THAT(eval.out, Contains("test_acc_output="));
 

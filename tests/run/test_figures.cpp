@@ -82,6 +82,7 @@ TEST_CASE("control figures: frozen and online error in one figure in mm, q_dot_c
   const std::string margin = script_of(folder, figures[3]);
   CHECK_THAT(margin, Contains("using 1:16 with lines") && Contains("using 1:17 with lines"));
   CHECK_THAT(margin, Contains("set arrow from graph 0, first 0 to graph 1, first 0 nohead"));
+  CHECK_THAT(margin, Contains("set yrange [*<0:0<*]"));  // the 0 line is always on the axis
 }
 
 TEST_CASE("control figures: a frozen-only run has no online figures, a column missing is an error naming it", "[figures]") {

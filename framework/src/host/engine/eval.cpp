@@ -16,6 +16,7 @@
 #include "host/config/resolve.hpp"
 #include "host/engine/runner.hpp"
 #include "host/run/files/metrics_table.hpp"
+#include "host/report/report.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_state.hpp"
 #include "host/run/state/model_file.hpp"
@@ -73,6 +74,11 @@ int eval_run(const std::string& run_folder, const std::vector<std::string>& over
   table.write(out, "metrics.csv");
   for (const auto& [name, content] : result.files) out.write_file_atomic(name, content);
   write_summary(out.file("summary.json"), eval_summary(model, folder, experiment, overrides, result));
+  try {  // its results page, as every run folder has; a page never fails the evaluation
+    report::write_html_report({}, out.path());
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "colearn: eval: report.html: {}\n", error.what());
+  }
   for (const auto& [name, value] : result.metrics) fmt::print("{}={}\n", name, value);
   fmt::print("{}\n", out.path());
   std::fflush(stdout);

@@ -112,6 +112,11 @@ std::string plot_script(const RunFolder& folder, const PlotRequest& request,
   script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key outside right\n",
                         gnuplot_quoted(request.title), gnuplot_quoted(request.x_label), gnuplot_quoted(request.y_label));
   if (request.log_y) script += "set logscale y\n";
+  if (!request.y_lines.empty() && !request.log_y) {
+    // The autoscaled axis reaches every reference line (margins near 1 still show their 0).
+    const auto [low, high] = std::minmax_element(request.y_lines.begin(), request.y_lines.end());
+    script += fmt::format("set yrange [*<{}:{}<*]\n", *low, *high);
+  }
   for (double y : request.y_lines)
     script += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dashtype 4 linecolor rgb 'black'\n", y);
   for (const auto& [x, label] : request.x_marks) {
