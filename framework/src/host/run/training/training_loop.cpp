@@ -19,6 +19,7 @@
 #include "host/run/state/training_state.hpp"
 #include "host/run/training/evaluation.hpp"
 #include "host/run/training/step_observer.hpp"
+#include "host/run/state/resumable_loop.hpp"
 
 namespace colearn::host::run {
 
@@ -196,11 +197,8 @@ class SupervisedTraining {
   /// folds and step count restored) instead of beginning one.
   EpochStop run_epoch(const config::Phase& phase, int phase_epoch, bool mid_epoch);
   void train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop);
-  /// Writes the checkpoint now, with the current epoch's training time so far.
-  void write_checkpoint() {
-    at_.epoch_train_seconds = seconds_before_ + seconds_since(epoch_start_);
-    ctx_.checkpoints.write();
-  }
+  /// The current epoch's training time so far, as a checkpoint carries it.
+  void note_epoch_seconds() { at_.epoch_train_seconds = seconds_before_ + seconds_since(epoch_start_); }
   /// The evaluation of one row: train split (if wanted), test split (if any).
   void evaluate_row(const config::Phase& phase, int phase_epoch, std::vector<MetricsTable::Cell>& row,
                     EpochStop& stop);
@@ -233,6 +231,7 @@ class SupervisedTraining {
   const TrainingCarry carry_;
   Clock::time_point epoch_start_;
   double seconds_before_ = 0.0;  // the current epoch's training time before a resume
+  ResumableLoop* resumable_ = nullptr;  // run()'s, while it runs
 };
 
 void SupervisedTraining::resume_if_asked() {
@@ -247,7 +246,10 @@ TrainingOutcome SupervisedTraining::run() {
   outcome_.metrics = MetricsTable(layout_.columns);
   outcome_.metrics.write(ctx_.folder, plan_.metrics_file);  // the header, even if epoch 1 fails
   resume_if_asked();
-  const auto registration = ctx_.checkpoints.add([this](CheckpointWriter& out) { save_training_state(out, carry_); });
+  ResumableLoop resumable(
+      &ctx_.checkpoints, [this](CheckpointWriter& out) { save_training_state(out, carry_); },
+      [this] { note_epoch_seconds(); });
+  resumable_ = &resumable;
   ctx_.log.info("training on {} of {} train samples, evaluating on {} test samples; outputs: {}; diagnostics: {}",
                 n_train_, dataset_.size(Split::Train), n_test_, fmt::join(outputs_, ", "), specs_.size());
   std::size_t total_steps = 0;
@@ -262,6 +264,7 @@ TrainingOutcome SupervisedTraining::run() {
     if (plan_.phases[p].epochs <= 0) continue;  // a phase switched off (e.g. by an override)
     run_phase(p, resumed_at);
   }
+  resumable_ = nullptr;
   outcome_.epochs_done = at_.epochs_done;
   ctx_.progress.finish();
   outcome_.seconds = seconds_since(run_start);
@@ -300,13 +303,11 @@ void SupervisedTraining::run_phase(std::size_t p, const TrainingPosition& resume
 void SupervisedTraining::train_epoch(const config::Phase& phase, int phase_epoch, EpochStop& stop) {
   std::size_t& steps = at_.steps;  // of this epoch: a resumed epoch starts past zero
   while (steps < n_train_) {
-    if (observer_.interrupt_requested()) {
+    if (!resumable_->proceed(steps, observer_.interrupt_requested())) {  // resume continues with this sample
       stop.set(RunStatus::Interrupted, fmt::format("interrupted in {}, after {} of {} samples",
                                                    where(phase, phase_epoch), steps, n_train_));
-      write_checkpoint();  // exactly here: resume continues with the next sample
       break;
     }
-    if ((steps & 63) == 0 && ctx_.checkpoints.due()) write_checkpoint();
     const std::size_t index = order_[steps];
     dataset_.input(Split::Train, index, input_);
     dataset_.target(Split::Train, index, target_);

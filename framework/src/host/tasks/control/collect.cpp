@@ -6,6 +6,7 @@
 
 #include "colearn/random.hpp"
 #include "colearn/robot_log.hpp"
+#include "host/run/state/resumable_loop.hpp"
 
 namespace colearn::host::control {
 
@@ -68,23 +69,19 @@ CollectedLog collect(Plant& plant, Controller& controller, const Trajectory& tra
   }
   plant.measure(now);  // the measurement after the last period: a function of the plant's state
   // The carry at the start of period k: what a checkpoint written there holds.
-  const auto registration = checkpoints.checkpoints
-                                ? checkpoints.checkpoints->add([&](CheckpointWriter& out) {
-                                    out.put_int("control.collect.steps", steps);
-                                    out.put_int("control.collect.step", k);
-                                    save_rows(out, "control.collect.rows", log.rows, k);
-                                    perturbation.save(out, "control.collect.perturbation");
-                                    save_plant(out, plant);
-                                    save_controller(out, controller);
-                                  })
-                                : run::RunCheckpoints::Registration{};
+  run::ResumableLoop resumable(checkpoints.checkpoints, [&](CheckpointWriter& out) {
+    out.put_int("control.collect.steps", steps);
+    out.put_int("control.collect.step", k);
+    save_rows(out, "control.collect.rows", log.rows, k);
+    perturbation.save(out, "control.collect.perturbation");
+    save_plant(out, plant);
+    save_controller(out, controller);
+  });
   for (; k < steps; ++k) {
-    if (interrupted && interrupted->load(std::memory_order_relaxed)) {
+    if (!resumable.proceed(static_cast<std::uint64_t>(k), interrupted && interrupted->load(std::memory_order_relaxed))) {
       log.interrupted = true;
-      checkpoints.write();  // exactly here: a resume continues with period k
       break;
     }
-    if ((k & 63) == 0 && checkpoints.due()) checkpoints.write();
     const double t = static_cast<double>(k) * dt;
     trajectory.at(t, x_d, x_dot_d);
     x = now.x;

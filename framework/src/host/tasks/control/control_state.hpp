@@ -16,17 +16,12 @@
 
 namespace colearn::host::control {
 
-/// How a control loop takes part in the run's checkpoints: it registers its carry with
-/// `checkpoints` while it runs and writes when they are due (polled every 64 periods) and
-/// when interrupted; it continues from `resume` when that holds its records. Both null:
-/// a loop outside a run (unit tests), no checkpoints.
+/// How a control loop takes part in the run's checkpoints: through a run::ResumableLoop on
+/// `checkpoints` (run/state/resumable_loop.hpp), and it continues from `resume` when that
+/// holds its records. Both null: a loop outside a run (unit tests), no checkpoints.
 struct LoopCheckpoints {
   run::RunCheckpoints* checkpoints = nullptr;
   const CheckpointReader* resume = nullptr;
-  bool due() const { return checkpoints && checkpoints->due(); }
-  void write() const {
-    if (checkpoints) checkpoints->write();
-  }
 };
 
 /// The plant's save_state() as the nested record "control.plant"; load_plant() restores

@@ -11,6 +11,7 @@
 #include "host/base/csv_table.hpp"
 #include "host/run/state/training_state.hpp"
 #include "host/run/training/step_observer.hpp"
+#include "host/run/state/resumable_loop.hpp"
 
 namespace colearn::host::control {
 
@@ -244,18 +245,14 @@ TrackingRecord track(Plant& plant, Controller& controller, const Trajectory& tra
   TrackingLoop loop(plant, controller, trajectory, learner, closed_loop, normaliser, setup, interrupted);
   loop.start(checkpoints.resume);
   TrackingRecord& record = loop.record();
-  const auto registration = checkpoints.checkpoints
-                                ? checkpoints.checkpoints->add([&](CheckpointWriter& out) { loop.save(out); })
-                                : run::RunCheckpoints::Registration{};
+  run::ResumableLoop resumable(checkpoints.checkpoints, [&](CheckpointWriter& out) { loop.save(out); });
   const Eigen::Index steps = loop.steps();
   for (Eigen::Index k = record.steps_done; k < steps; ++k) {
-    if (loop.observer().interrupt_requested()) {
+    if (!resumable.proceed(static_cast<std::uint64_t>(k), loop.observer().interrupt_requested())) {
       record.interrupted = true;
       record.message = fmt::format("interrupted at tracking step {} of {}", k, steps);
-      checkpoints.write();  // exactly here: a resume continues with period k
       break;
     }
-    if ((k & 63) == 0 && checkpoints.due()) checkpoints.write();
     if (!loop.period(k)) break;
   }
   record.rows.conservativeResize(record.steps_done, Eigen::NoChange);
