@@ -989,3 +989,13 @@ TEST_CASE("a sweep draws its declared figures from its points, and still resumes
   CHECK_THAT(colearn::test::slurp(sweep / "sweep.log"),
              Catch::Contains("figure 'typo': no run of it has the measure 'test_acc_outptu'; did you mean 'test_acc_output'?"));
 }
+
+TEST_CASE("a Slurm batch script runs the colearn of this host's bin folder", "[cli][slurm]") {
+  // Not /proc/self/exe: from the Python module that is python3 (the module names its bin folder).
+  Project p("sweep: {seeds: [1, 2]}\n");
+  const Result dry = colearn_cli(p.tmp, {"run", p.experiment, "--out", p.runs, "--launcher", "slurm", "--dry-run"});
+  INFO(dry.err);
+  REQUIRE(dry.exit_code == 0);
+  const fs::path colearn = fs::path(colearn::test::colearn_binary());
+  CHECK_THAT(dry.out, Catch::Contains("colearn=" + fs::absolute(colearn).lexically_normal().string() + "\n"));
+}

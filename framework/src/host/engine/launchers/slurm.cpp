@@ -12,6 +12,7 @@
 #include <thread>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -22,6 +23,7 @@
 #include "host/config/limits.hpp"
 #include "host/engine/launchers/command.hpp"
 #include "host/engine/sweep.hpp"
+#include "host/paths.hpp"
 #include "host/run/console/interrupt.hpp"
 #include "host/run/files/run_folder.hpp"
 #include "host/run/files/run_state.hpp"
@@ -64,12 +66,16 @@ ClusterLimits cluster_limits(bool required) {
   return limits;
 }
 
+/// The colearn program of this host, which the nodes run: the one in its bin folder. Not
+/// /proc/self/exe, which is python3 when the Python module submits the sweep.
 std::string this_executable() {
+  const fs::path colearn = fs::path(colearn_bin_dir()) / "colearn";
   std::error_code ec;
-  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw Error(fmt::format("cannot find this colearn's path (/proc/self/exe): {}; set launcher.colearn",
-                                  ec.message()));
-  return self.string();
+  if (!fs::is_regular_file(colearn, ec) || ::access(colearn.c_str(), X_OK) != 0)
+    throw Error(fmt::format("cannot find the colearn program for the nodes: {} is not an executable file; set "
+                            "launcher.colearn",
+                            colearn.string()));
+  return fs::absolute(colearn).lexically_normal().string();
 }
 
 std::string colearn_for_nodes(const config::LauncherSettings& settings) {
