@@ -31,8 +31,11 @@ fi
 # COLEARN_BUILD_PYTHON=OFF: an extension module built with AddressSanitizer cannot be loaded
 # by Debian's uninstrumented python3 (the sanitizer runtime must come first in the process),
 # so the Python module, the python plant and their tests run in the GCC pass only.
-# -ffp-contract=off: what GCC does in ISO C++ mode, so that clang rounds like the GCC build
-# and the pinned numbers (tests/regression) hold here too.
+# -ffp-contract=off: no multiply-add is fused (clang 14 fuses within a statement by default,
+# GCC 12 across statements even with -std=c++17: its ISO-mode exception is C's; checked with
+# `g++ -std=c++17 -O2 -march=x86-64-v3 -S`), so this build's rounding does not hang on where
+# the compiler chose to fuse. It checks memory and undefined behaviour, not pinned numbers:
+# tests/regression is built for the default GCC build only (tests/regression/README.md).
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -ffp-contract=off"
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 \
