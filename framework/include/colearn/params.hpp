@@ -66,7 +66,8 @@ struct COLEARN_EXPORT ParamSpec {
   bool non_empty = false;            // lists: at least one element
   /// String / StringList: a file or folder path. The host resolves a relative one against
   /// the folder of the file that names it (a command-line value: the working directory)
-  /// and hands the plugin an absolute path ("" stays ""); config.yaml records it so.
+  /// and hands the plugin an absolute path ("" stays ""); config.yaml records it so. A value
+  /// `colearn:NAME` (a file shipped with colearn, found by the plugin) is left as written.
   bool path = false;
 
   static ParamSpec boolean(std::string name, bool def, std::string doc);

@@ -44,8 +44,9 @@ constexpr const char* kShipped = "colearn:";
 ParamSpecs mujoco_params() {
   return {
       ParamSpec::string("model", "colearn:ur5e.xml",
-                        "MJCF file of the arm: relative to the experiment file's folder, or colearn:NAME for a model "
-                        "installed with colearn (colearn:ur5e.xml: the UR5e, models/ur5e.xml)"),
+                        "MJCF file of the arm (relative: to the file that names it), or colearn:NAME for a model "
+                        "installed with colearn (colearn:ur5e.xml: the UR5e, models/ur5e.xml)")
+          .as_path(),
       ParamSpec::string("site", "flange", "site of the model whose position is x"),
       ParamSpec::int_list("active_joints", {0, 1, 2},
                           "model joints the host drives and sees (indices in the model's joint order, distinct)")
@@ -105,7 +106,7 @@ fs::path plugin_folder() {
 }
 
 /// The MJCF file the `model` parameter names (README.md, "The model").
-std::string resolve_model(const std::string& given, const HostContext& context) {
+std::string resolve_model(const std::string& given) {
   if (given.rfind(kShipped, 0) == 0) {
     const std::string name = given.substr(std::string(kShipped).size());
     if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..")
@@ -121,9 +122,7 @@ std::string resolve_model(const std::string& given, const HostContext& context) 
     }
     throw ConfigError("model", fmt::format("a model installed with colearn; '{}' is in none of: {}", given, fmt::join(tried, ", ")));
   }
-  fs::path path(given);
-  if (path.is_relative() && !context.config_dir.empty()) path = fs::path(context.config_dir) / path;
-  return path.lexically_normal().string();
+  return given;  // absolute: the host applied the path rule (ParamSpec::as_path)
 }
 
 /// One value for every entry or one per entry, as a vector of `n`.
@@ -215,7 +214,7 @@ LoopSetup loop_setup(const Params& params, const Arm& arm, std::vector<int> acti
 class MujocoPlant final : public Plant, public PlantSignals {
  public:
   MujocoPlant(const Params& params, const HostContext& context)
-      : arm_(load_arm(resolve_model(params.get_string("model"), context), params.get_string("site"))) {
+      : arm_(load_arm(resolve_model(params.get_string("model")), params.get_string("site"))) {
     // The plant's servo drives the joints with torques; the model's own actuators (if any)
     // would add their forces: they are switched off.
     arm_.model->opt.disableflags |= mjDSBL_ACTUATION;

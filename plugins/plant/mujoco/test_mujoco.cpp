@@ -550,10 +550,10 @@ TEST_CASE("mujoco: apply() and measure() allocate nothing", "[mujoco][allocation
   }
 }
 
-TEST_CASE("mujoco: a relative model path is taken from the experiment's folder", "[mujoco]") {
+TEST_CASE("mujoco: a model file of ones own loads (the host has made its path absolute: ParamSpec::as_path)", "[mujoco]") {
   colearn::test::TempDir tmp;
   model_variant(tmp, "arms/my_ur5e.xml", {{"model=\"ur5e_colearn\"", "model=\"my_ur5e\""}});
-  auto plant = make_plugin<Plant>("mujoco", {{"model", std::string("arms/my_ur5e.xml")}}, colearn::test::test_context(tmp.path().string()));
+  auto plant = make_plugin<Plant>("mujoco", {{"model", tmp.file("arms/my_ur5e.xml")}}, colearn::test::test_context(tmp.path().string()));
   CHECK(plant->info().joints == 3);
 }
 
@@ -568,7 +568,7 @@ TEST_CASE("mujoco: bad settings and bad models are refused naming the parameter"
       CHECK_THAT(e.what(), Catch::Contains(words));
     }
   };
-  refuses({{"model", std::string("nowhere.xml")}}, "model", "there is no file '" + tmp.file("nowhere.xml") + "'");
+  refuses({{"model", tmp.file("nowhere.xml")}}, "model", "there is no file '" + tmp.file("nowhere.xml") + "'");
   refuses({{"model", std::string("colearn:nowhere.xml")}}, "model", "a model installed with colearn");
   refuses({{"model", std::string("colearn:../x.xml")}}, "model", "colearn:NAME");
   // Newer MJCF that MuJoCo 2.2.2 refuses (the issue's example): MuJoCo's own message.

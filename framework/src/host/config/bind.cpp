@@ -56,6 +56,7 @@ std::string read_string(const Node& node, const std::string& path) {
 
 // Included files can name paths next to themselves.
 std::string resolve_path(const std::string& value, const SourceLocation& where) {
+  if (value.rfind("colearn:", 0) == 0) return value;  // a file shipped with colearn: the plugin finds it
   fs::path path(value);
   if (path.is_relative() && !where.relative_to.empty()) {
     path = fs::path(where.relative_to) / path;

@@ -50,7 +50,8 @@ std::vector<std::pair<std::string, std::vector<std::string>>> read_select(const 
   std::vector<std::pair<std::string, std::vector<std::string>>> select;
   const std::vector<std::string> keys = axis_keys(sweep);
   for (std::size_t i = 0; i < node.entries.size(); ++i) {
-    const auto& [key, value] = node.entries[i];
+    const std::string& key = node.entries[i].first;  // (a lambda cannot capture a structured binding in C++17)
+    const Node& value = node.entries[i].second;
     const SourceLocation& key_at = i < node.key_where.size() ? node.key_where[i] : node.where;
     if (keys.empty())
       throw LocatedError(key_at, fmt::format("{}: this experiment has no sweep, so nothing to select from", path));

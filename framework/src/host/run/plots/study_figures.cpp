@@ -23,7 +23,9 @@ namespace fs = std::filesystem;
 namespace {
 
 bool selected(const StudyRun& run, const config::FigureSpec& figure) {
-  for (const auto& [key, texts] : figure.select) {
+  for (const auto& selection : figure.select) {
+    const std::string& key = selection.first;
+    const std::vector<std::string>& texts = selection.second;
     const auto value = std::find_if(run.values.begin(), run.values.end(), [&](const auto& v) { return v.first == key; });
     if (value == run.values.end()) return false;
     const std::vector<std::string>& names = value->second.names;
