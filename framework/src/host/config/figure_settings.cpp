@@ -20,14 +20,6 @@ namespace colearn::host::config {
 
 namespace {
 
-/// The texts that name value `index` of grid axis `key`: the value itself (scalars as
-/// written, maps and lists in flow YAML) and its `sweep.labels` name.
-std::vector<std::string> value_names(const Sweep& sweep, const std::string& key, std::size_t index, const Node& value) {
-  std::vector<std::string> names{value.is_scalar() ? value.scalar : flow_text(value)};
-  if (const auto labels = sweep.labels.find(key); labels != sweep.labels.end() && index < labels->second.size())
-    names.push_back(labels->second[index]);
-  return names;
-}
 
 /// A file name that is one plain part: what a figure or a table may be called.
 bool plain_file_name(const std::string& text) {
@@ -64,7 +56,7 @@ std::vector<std::pair<std::string, std::vector<std::string>>> read_select(const 
     } else {
       const auto axis = std::find_if(sweep.grid.begin(), sweep.grid.end(), [&](const auto& a) { return a.first == key; });
       for (std::size_t k = 0; k < axis->second.size(); ++k)
-        for (std::string& name : value_names(sweep, key, k, axis->second[k])) known.push_back(std::move(name));
+        for (std::string& name : axis_value_names(sweep, key, k, axis->second[k])) known.push_back(std::move(name));
     }
     std::vector<std::string> texts;
     const std::vector<Node> one{value};
@@ -171,6 +163,15 @@ FigureSpec read_figure(const Node& item, const Sweep& sweep, const std::string& 
 }
 
 }  // namespace
+
+/// The texts that name value `index` of grid axis `key`: the value itself (scalars as
+/// written, maps and lists in flow YAML) and its `sweep.labels` name.
+std::vector<std::string> axis_value_names(const Sweep& sweep, const std::string& key, std::size_t index, const Node& value) {
+  std::vector<std::string> names{value.is_scalar() ? value.scalar : flow_text(value)};
+  if (const auto labels = sweep.labels.find(key); labels != sweep.labels.end() && index < labels->second.size())
+    names.push_back(labels->second[index]);
+  return names;
+}
 
 std::vector<FigureSpec> read_figures(const Node* node, const Sweep& sweep) {
   std::vector<FigureSpec> figures;

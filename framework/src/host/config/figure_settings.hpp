@@ -50,6 +50,12 @@ struct FigureSpec {
 /// values they have, and a trace choosing at most kMaxTraceCurves runs. LocatedErrors.
 std::vector<FigureSpec> read_figures(const Node* node, const Sweep& sweep);
 
+/// The texts `select` may name value `index` (`value`) of grid axis `key` by: the value as
+/// written (a map or list in flow YAML) and its `sweep.labels` name, if any. The one rule
+/// for reading a selection and for matching it against a sweep's points.
+std::vector<std::string> axis_value_names(const Sweep& sweep, const std::string& key, std::size_t index,
+                                          const Node& value);
+
 /// Curves one trace figure may draw: more is a legend nobody reads.
 inline constexpr std::size_t kMaxTraceCurves = 12;
 

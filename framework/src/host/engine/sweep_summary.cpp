@@ -178,17 +178,13 @@ void draw_sweep_figures(const SweepRun& s, const std::vector<SweepPoint>& points
     run.completed = results[i].status == RunStatus::Completed;
     run.finals = results[i].final_metrics;
     for (std::size_t k = 0; k < p.values.size(); ++k) {
-      const config::Node& value = p.values[k].second;
-      const std::string written = value.is_scalar() ? value.scalar : config::flow_text(value);
-      AxisValue axis{written, {written}};
-      const std::string label = k < p.value_index.size() ? axis_label(s.experiment.sweep, k, p.value_index[k]) : "";
-      if (!label.empty()) {
-        axis.shown = label;
-        axis.names.push_back(label);
-      } else if (!value.is_scalar()) {
-        axis.shown = axis_value_text(value);
-      }
-      run.values.emplace_back(p.values[k].first, std::move(axis));
+      const auto& [key, value] = p.values[k];
+      const bool grid_axis = k < p.value_index.size();  // else the seed
+      const std::string label = grid_axis ? axis_label(s.experiment.sweep, k, p.value_index[k]) : "";
+      AxisValue axis{label.empty() ? axis_value_text(value) : label,
+                     grid_axis ? config::axis_value_names(s.experiment.sweep, key, p.value_index[k], value)
+                               : std::vector<std::string>{value.scalar}};
+      run.values.emplace_back(key, std::move(axis));
     }
     runs.push_back(std::move(run));
   }

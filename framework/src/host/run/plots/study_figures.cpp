@@ -109,7 +109,7 @@ std::string cells_figure(const config::FigureSpec& figure, const std::vector<con
     for (const auto& runs : cells) {
       std::vector<double> xs;
       for (const StudyRun* run : runs)
-        if (const auto f = run->finals.find(measure); run->completed && f != run->finals.end() && std::isfinite(f->second))
+        if (const auto f = run->finals.find(measure); run->completed && f != run->finals.end())
           xs.push_back(f->second * figure.scale);
       const base::MeanStd m = base::mean_std(xs);  // as sweep.csv
       series.values.push_back(m.mean);
